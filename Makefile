@@ -32,23 +32,19 @@ $(STAMP): pyproject.toml
 data: venv
 	$(BIN)/python -m dirac.data fetch
 
-# pytest exits 5 when it collects no test: not a failure here.
+# Notebooks run in their fast setting and write their figures to a scratch
+# directory, so that the committed full-resolution figures stay as they are.
 test: venv data
-	$(BIN)/python -m pytest || [ $$? -eq 5 ]
-ifneq ($(NOTEBOOKS),)
+	$(BIN)/python -m pytest
 	tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
 		DIRAC_FAST=1 DIRAC_FIGURES_DIR="$$tmp" \
 		$(BIN)/python -m pytest --nbmake --nbmake-kernel=python3 $(NOTEBOOKS)
-else
-	@echo "no notebooks yet in notebooks/: nbmake step skipped"
-endif
 
 figures: venv data
 	$(BIN)/python -m dirac.figures
 
 benchmark: venv data
-	@if [ -f benchmarks/spectrum.py ]; then $(BIN)/python -m benchmarks.spectrum; \
-		else echo "no benchmarks/spectrum.py yet"; fi
+	$(BIN)/python -m benchmarks.spectrum
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis

@@ -1,21 +1,34 @@
-"""A quaternionic block Lanczos eigensolver for Dirac-type operators.
+"""Sparse eigensolvers for the quaternionic pencils of Dirac-type operators.
 
 The operators of this package are quaternionic: in the complex form of
 :mod:`dirac.quaternion` they commute with the antiunitary map J (right
 multiplication by the quaternion j), ``J(u_1, u_2) = (-conj u_2, conj u_1)``,
 so every eigenvalue is (at least) doubly degenerate. A complex Krylov method
 such as ARPACK has to find both copies, the second only through rounding,
-and spends most of its solves doing so. Here the Krylov basis is kept closed
-under J: each new vector u enters together with Ju, which costs no operator
-application, so each solve buys a whole quaternionic dimension. Blocks of
-several quaternionic vectors handle eigenvalues that are degenerate even as
-quaternionic ones (symmetric meshes), and full reorthogonalisation keeps the
-basis orthonormal.
+and spends most of its solves doing so.
+
+* :func:`quaternionic_eigsh`, a block Lanczos whose Krylov basis is kept
+  closed under J: each new vector u enters together with Ju, which costs no
+  operator application, so each solve buys a whole quaternionic dimension.
+  Blocks of several quaternionic vectors handle eigenvalues that are
+  degenerate even as quaternionic ones (symmetric meshes), and full
+  reorthogonalisation keeps the basis orthonormal.
+* :func:`eigenpairs`, the driver used by :mod:`dirac.spectra` and the
+  baselines: it renumbers the pencil by nested dissection of the mesh
+  (:mod:`dirac.ordering`), factorises one Hermitian matrix with SuperLU and
+  runs the Lanczos on the inverted pencil (dense LAPACK for small ones).
 """
 
 import numpy as np
+import scipy.linalg as sla_dense
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
 
-__all__ = ["J", "quaternionic_eigsh"]
+from .ordering import nested_dissection
+
+__all__ = ["ConvergenceError", "J", "eigenpairs", "quaternionic_eigsh"]
+
+_DENSE_LIMIT = 600          # complex unknowns below which dense LAPACK is used
 
 
 def J(X):
@@ -24,14 +37,6 @@ def J(X):
     Y[0::2] = -np.conj(X[1::2])
     Y[1::2] = np.conj(X[0::2])
     return Y
-
-
-def _with_partners(U):
-    """(N, b) -> (N, 2b): columns u_1, J u_1, u_2, J u_2, ..."""
-    out = np.empty((U.shape[0], 2 * U.shape[1]), dtype=complex)
-    out[:, 0::2] = U
-    out[:, 1::2] = J(U)
-    return out
 
 
 def _partner_coefficients(C):
@@ -43,11 +48,11 @@ def _partner_coefficients(C):
     return out
 
 
-class NoConvergence(RuntimeError):
-    """The wanted eigenpairs did not converge within the largest basis allowed."""
+class ConvergenceError(RuntimeError):
+    """An eigensolver did not converge; the message says what to try."""
 
 
-def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-8,
+def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
                        max_dim=None, seed=20180708):
     """Eigenpairs of largest |theta| of a self-adjoint, J-commuting operator.
 
@@ -70,7 +75,10 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-8,
     tol : float
         Convergence: the residual norm ``|OP x - theta x|_B`` of every wanted
         Ritz pair is below ``tol * |theta|`` (relative to its own value, so
-        that small wanted eigenvalues are as accurate as large ones).
+        that small wanted eigenvalues are as accurate as large ones). The
+        eigenvalue error is of the order of the squared residual over the
+        gap to the rest of the spectrum, so 1e-6 gives eigenvalues to about
+        1e-12 relative where that gap is of the order of the value.
     max_dim : int, optional
         Largest basis (complex columns) before giving up.
 
@@ -85,7 +93,8 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-8,
 
     Raises
     ------
-    NoConvergence
+    ConvergenceError
+        If the wanted eigenpairs do not converge within ``max_dim``.
     """
     want = 2 * nev
     if max_dim is None:
@@ -95,41 +104,43 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-8,
     if want > max_dim:
         raise ValueError(f"{nev} quaternionic eigenpairs do not fit in dimension {n}")
     rng = np.random.default_rng(seed)
-    V = np.empty((n, max_dim + 2 * b), dtype=complex)
+    # basis vectors are rows, so that every slice of the basis is contiguous
+    V = np.empty((max_dim + 2 * b, n), dtype=complex)
     BV = np.empty_like(V)            # B V, so that projections need no B
     H = np.zeros((max_dim + 2 * b,) * 2, dtype=complex)
 
     def project(U, BU, lo, hi):
-        """Remove V[:, lo:hi] from U (classical Gram-Schmidt, twice); BU = B U
-        is updated alongside, or recomputed when None is passed (cheaper for
-        a long basis). Returns U, BU and the summed coefficients."""
-        C = np.zeros((hi - lo, U.shape[1]), dtype=complex)
-        for _ in range(2):
-            c = (U.conj().T @ BV[:, lo:hi]).conj().T   # conjugate the small side
-            U = U - V[:, lo:hi] @ c
-            if BU is not None:
-                BU = BU - BV[:, lo:hi] @ c
-            C += c
-        return U, (apply_inner(U) if BU is None else BU), C
+        """B-orthogonal projection of U (columns, or one vector) off the rows
+        lo:hi of V by classical Gram-Schmidt; BU = B U is updated alongside
+        unless None. Returns U, BU and the coefficients."""
+        c = (BV[lo:hi] @ U.conj()).conj()         # conjugate the small side
+        U = U - V[lo:hi].T @ c
+        if BU is not None:
+            BU = BU - BV[lo:hi].T @ c
+        return U, BU, c
 
     def extend(U, BU, m):
-        """Append the J-closure of U's columns (already orthogonal to V[:, :m])
-        as orthonormal columns; returns the new basis size."""
+        """Append the J-closure of U's columns (already orthogonal to V[:m])
+        as B-orthonormal rows; returns the new basis size."""
         cols = m
-        for i in range(U.shape[1]):
-            u, bu, _ = project(U[:, i:i + 1], BU[:, i:i + 1], m, cols)
-            size = np.sqrt(abs(np.vdot(U[:, i], BU[:, i]))) + 1e-300
+        U, BU = np.asfortranarray(U), np.asfortranarray(BU)
+        for u, bu in zip(U.T, BU.T):
+            size = np.sqrt(abs(np.vdot(u, bu))) + 1e-300
+            for _ in range(2):
+                u, bu, _ = project(u, bu, m, cols)
             if np.sqrt(abs(np.vdot(u, bu))) <= 1e-10 * size:
                 # an invariant subspace: continue with a random direction
-                u = rng.standard_normal((n, 1)) + 1j * rng.standard_normal((n, 1))
-                u, bu, _ = project(u, apply_inner(u), 0, cols)
+                u = rng.standard_normal(n) + 1j * rng.standard_normal(n)
+                for _ in range(2):
+                    u, _, _ = project(u, None, 0, cols)
+                bu = apply_inner(u[:, None])[:, 0]
             nrm = np.sqrt(abs(np.vdot(u, bu)))
-            V[:, cols], BV[:, cols] = u[:, 0] / nrm, bu[:, 0] / nrm
-            V[:, cols + 1], BV[:, cols + 1] = J(V[:, cols]), J(BV[:, cols])
+            V[cols], BV[cols] = u / nrm, bu / nrm
+            V[cols + 1], BV[cols + 1] = J(V[cols]), J(BV[cols])
             cols += 2
-        # B of the new columns, afresh (B commutes with J)
-        BV[:, m:cols:2] = apply_inner(V[:, m:cols:2])
-        BV[:, m + 1:cols:2] = J(BV[:, m:cols:2])
+        # B of the new rows, afresh (B commutes with J)
+        BV[m:cols:2] = apply_inner(V[m:cols:2].T).T
+        BV[m + 1:cols:2] = J(BV[m:cols:2].T).T
         return cols
 
     # start inside the range of OP, where B is definite even if singular
@@ -139,25 +150,137 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-8,
     next_check = want + 2 * b
     while True:
         hi = m
-        U = apply_op(V[:, lo:hi:2])
+        U = apply_op(V[lo:hi:2].T)
         applications += U.shape[1]
-        U, BU, C = project(U, None, 0, m)             # full reorthogonalisation
+        # The last two blocks carry the Lanczos coefficients and remove most
+        # of U; one pass over the whole basis then restores orthogonality to
+        # rounding, and a second one runs where that pass still removed more
+        # than half of the norm (the criterion of Daniel, Gragg, Kaufman and
+        # Stewart, 1976).
+        C = np.zeros((m, b), dtype=complex)
+        recent = max(lo - 2 * b, 0)
+        U, _, C[recent:] = project(U, None, recent, m)
+        U, _, c = project(U, None, 0, m)
+        C += c
+        BU = apply_inner(U)
+        if np.any(np.real(np.sum(U.conj() * BU, axis=0)) < np.sum(abs(c) ** 2, axis=0)):
+            U, BU, c = project(U, BU, 0, m)
+            C += c
         H[:m, lo:hi:2] = C
         H[:m, lo + 1:hi:2] = _partner_coefficients(C)
         m_new = extend(U, BU, m)
-        c = (U.conj().T @ BV[:, m:m_new]).conj().T
+        c = (BV[m:m_new] @ U.conj()).conj()
         H[m:m_new, lo:hi:2] = c
         H[m:m_new, lo + 1:hi:2] = _partner_coefficients(c)
-        # Rayleigh-Ritz on V[:, :m] (the residual lives in the new block),
+        # Rayleigh-Ritz on V[:m] (the residual lives in the new block),
         # every time the basis has grown by a tenth
         if m >= next_check:
             theta, Y = np.linalg.eigh(0.5 * (H[:m, :m] + H[:m, :m].conj().T))
             order = np.argsort(-np.abs(theta), kind="stable")[:want]
             resid = np.linalg.norm(H[m:m_new, lo:hi] @ Y[lo:hi, order], axis=0)
             if np.all(resid <= tol * np.abs(theta[order])):
-                return theta[order], V[:, :m] @ Y[:, order], applications
+                return theta[order], V[:m].T @ Y[:, order], applications
             next_check = m + max(2 * b, m // 10)
-        if m_new + 2 * b > V.shape[1]:
-            raise NoConvergence(f"no convergence of {nev} quaternionic eigenpairs "
-                                f"within a basis of {m_new} complex vectors")
+        if m_new + 2 * b > V.shape[0]:
+            raise ConvergenceError(f"no convergence of {nev} quaternionic eigenpairs "
+                                   f"within a basis of {m_new} complex vectors")
         lo, m = m, m_new
+
+
+def _quaternion_ordering(matrix, points):
+    """Nested-dissection order of the quaternion graph of a complex-form
+    matrix, expanded to its 2x2 blocks, which it keeps together (so that J
+    commutes with the permutation)."""
+    coo = matrix.tocoo()
+    n = matrix.shape[0] // 2
+    graph = sp.coo_matrix((np.ones(coo.nnz), (coo.row // 2, coo.col // 2)), shape=(n, n))
+    order = nested_dissection(graph, points)
+    return (2 * order[:, None] + np.arange(2)).ravel()
+
+
+def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
+               regulariser=None):
+    """nev quaternionic eigenpairs of the pencil ``Aop x = t Bop x``.
+
+    Parameters
+    ----------
+    Aop, Bop : (n, n) sparse complex matrices
+        Complex forms (:mod:`dirac.quaternion`) of quaternionic Hermitian
+        matrices; Bop positive semi-definite. Vectors in their common kernel
+        are never returned.
+    nev : int
+        Quaternionic eigenpairs wanted (2 nev complex ones).
+    what : str
+        What is being solved, for the error message.
+    points : (n/2, d) float array
+        Positions of the quaternion unknowns (vertices or face centroids),
+        for the nested-dissection ordering of the factorisation.
+    sigma : float, optional
+        None: the t of largest magnitude (Bop, then definite, is
+        factorised). s: the t nearest s, by shift-invert with ``Aop - s R``
+        factorised.
+    definite_shift : bool
+        ``Aop - s R`` is positive definite: factorise it without pivoting.
+    regulariser : (n, n) sparse matrix, optional
+        R above (default Bop); a positive definite one where Bop is singular.
+
+    Returns
+    -------
+    t : (2 nev,) float array
+        Both complex copies of each eigenvalue.
+    X : (n, 2 nev) complex array
+        Bop-orthonormal eigenvectors.
+
+    Raises
+    ------
+    ConvergenceError
+    """
+    n = Aop.shape[0]
+    if n <= _DENSE_LIMIT:
+        if sigma is None:
+            t, X = sla_dense.eigh(Aop.toarray(), Bop.toarray())
+            keep = np.argsort(-np.abs(t), kind="stable")[:2 * nev]
+            return t[keep], X[:, keep]
+        # dense shift-invert keeps semi-definite Bop out of LAPACK's way
+        R = Bop if regulariser is None else regulariser
+        F = np.linalg.inv((Aop - sigma * R).toarray())
+        Bd = Bop.toarray()
+        theta, X = _dense_lanczos_free(F @ Bd, Bd, nev)
+        return sigma + 1.0 / theta, X
+    if sigma is None:
+        factored, definite = Bop, True
+    else:
+        R = Bop if regulariser is None else regulariser
+        factored, definite = Aop - sigma * R, definite_shift
+    # the whole problem is renumbered once, so that the solves need no
+    # permutation; symmetric, so that no pivoting is needed where definite
+    p = _quaternion_ordering(factored, points)
+    Aop, Bop, factored = (X.tocsr()[p][:, p] for X in (Aop, Bop, factored))
+    lu = sla.splu(factored.tocsc(), permc_spec="NATURAL",
+                  diag_pivot_thresh=0.0 if definite else 0.1,
+                  options=dict(SymmetricMode=True))
+    right = Aop if sigma is None else Bop
+    op = lambda X: lu.solve(right @ X)         # noqa: E731
+    try:
+        theta, X, _ = quaternionic_eigsh(op, Bop.__matmul__, n, nev)
+    except ConvergenceError as err:
+        raise ConvergenceError(
+            f"the eigensolver did not converge for {what} ({n // 2} quaternion "
+            f"unknowns, {nev} eigenpairs): {err}. Try a smaller k, the other "
+            "method, or a better-conditioned mesh.") from None
+    X = X[np.argsort(p)]                        # back to the given numbering
+    return (theta if sigma is None else sigma + 1.0 / theta), X
+
+
+def _dense_lanczos_free(OP, B, nev):
+    """Largest |theta| of a small dense B-self-adjoint OP (B semi-definite):
+    Rayleigh-Ritz on range(OP), where B is definite."""
+    Qr, _ = np.linalg.qr(OP @ np.eye(OP.shape[0]))
+    Bs = Qr.conj().T @ B @ Qr
+    w, U = np.linalg.eigh(0.5 * (Bs + Bs.conj().T))
+    keep = w > 1e-12 * w.max()
+    basis = Qr @ (U[:, keep] / np.sqrt(w[keep]))
+    T = basis.conj().T @ B @ OP @ basis
+    theta, Y = np.linalg.eigh(0.5 * (T + T.conj().T))
+    order = np.argsort(-np.abs(theta), kind="stable")[:2 * nev]
+    return theta[order], basis @ Y[:, order]

@@ -8,8 +8,9 @@
 
 Everything is solved in the complex form of :mod:`dirac.quaternion`
 (each quaternionic eigenvalue appears twice instead of four times in the real
-form), with sparse LU factorisations ordered by a minimum-degree ordering of
-the *vertex* (or face) graph, expanded to the 2x2 blocks, and ARPACK.
+form), with sparse LU factorisations ordered by nested dissection of the
+*vertex* (or face) graph (:mod:`dirac.ordering`), expanded to the 2x2 blocks,
+and the quaternionic block Lanczos of :mod:`dirac.eigensolver`.
 Returned values are listed once per quaternionic multiplicity and returned
 eigenvectors are quaternionic-orthonormal within each eigenspace and
 canonicalised against the right-multiplication ambiguity phi -> phi q
@@ -20,25 +21,18 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla_dense
 import scipy.sparse as sp
-import scipy.sparse.linalg as sla
 
 from . import quaternion as Q
 from .mesh import Mesh
-from .eigensolver import J, NoConvergence, quaternionic_eigsh
+from .eigensolver import ConvergenceError, J, eigenpairs
 from .operators import averaging_matrix, dirac_operator, mass_matrix
 
 __all__ = ["Spectrum", "SpinSolution", "spectrum", "solve_spin", "canonicalize",
-           "ConvergenceError", "IllPosedWarning"]
+           "quaternionic_basis", "ConvergenceError", "IllPosedWarning"]
 
 _METHODS = ("vertex", "face")
 _AVERAGING = ("plain", "covariant")
-_DENSE_LIMIT = 600          # complex unknowns below which dense LAPACK is used
-
-
-class ConvergenceError(RuntimeError):
-    """An eigensolver did not converge; the message says what to try."""
 
 
 class IllPosedWarning(UserWarning):
@@ -124,82 +118,7 @@ def _operator_name(operator):
 
 
 # ----------------------------------------------------------------------
-# linear algebra
-def _block_ordering(matrix):
-    """Minimum-degree ordering of the quaternion-level graph of a complex-form
-    matrix, expanded to its 2x2 blocks (better fill and far cheaper than
-    ordering the 2n x 2n matrix itself)."""
-    coo = matrix.tocoo()
-    n = matrix.shape[0] // 2
-    graph = sp.coo_matrix((np.ones(coo.nnz), (coo.row // 2, coo.col // 2)),
-                          shape=(n, n)).tocsc()
-    graph = graph + sp.identity(n, format="csc") * n      # a safe diagonal
-    perm = sla.splu(graph, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                    options=dict(SymmetricMode=True)).perm_c
-    order = np.argsort(perm)            # perm_c[i] is the new position of i
-    return (2 * order[:, None] + np.arange(2)).ravel()
-
-
-class _Factor:
-    """Sparse LU of a Hermitian matrix, symmetrically ordered by quaternions.
-
-    ``definite=True`` factorises without pivoting (safe for positive
-    definite matrices); otherwise threshold partial pivoting is used.
-    """
-
-    def __init__(self, matrix, definite):
-        self.order = _block_ordering(matrix)
-        self.inverse = np.argsort(self.order)
-        permuted = matrix.tocsr()[self.order][:, self.order].tocsc()
-        self.lu = sla.splu(permuted, permc_spec="NATURAL",
-                           diag_pivot_thresh=0.0 if definite else 0.1,
-                           options=dict(SymmetricMode=True))
-
-    def solve(self, b):
-        return self.lu.solve(np.ascontiguousarray(b[self.order]))[self.inverse]
-
-
-def _eigenpairs(Aop, Bop, nev, what, sigma=None, definite_shift=False,
-                regulariser=None):
-    """nev quaternionic eigenpairs (2 nev complex) of ``Aop x = t Bop x``
-    in complex form, Bop Hermitian positive semi-definite.
-
-    sigma=None: the t of largest magnitude (Bop, then definite, is
-    factorised). sigma=s: the t nearest s, by shift-invert with
-    ``Aop - s R`` factorised, R = ``regulariser`` (default Bop), without
-    pivoting if ``definite_shift``. Vectors in the common kernel of Aop and
-    Bop are never returned. Returns t (2 nev,) and B-orthonormal vectors
-    (n, 2 nev).
-    """
-    n = Aop.shape[0]
-    if n <= _DENSE_LIMIT:
-        if sigma is None:
-            t, X = sla_dense.eigh(Aop.toarray(), Bop.toarray())
-            keep = np.argsort(-np.abs(t), kind="stable")[:2 * nev]
-            return t[keep], X[:, keep]
-        # dense shift-invert keeps semi-definite Bop out of LAPACK's way
-        R = Bop if regulariser is None else regulariser
-        F = np.linalg.inv((Aop - sigma * R).toarray())
-        Bd = Bop.toarray()
-        theta, X = _dense_lanczos_free(F @ Bd, Bd, nev)
-        return sigma + 1.0 / theta, X
-    if sigma is None:
-        fac = _Factor(Bop, definite=True)
-        op = lambda X: fac.solve(Aop @ X)            # noqa: E731
-    else:
-        R = Bop if regulariser is None else regulariser
-        fac = _Factor((Aop - sigma * R).tocsc(), definite=definite_shift)
-        op = lambda X: fac.solve(Bop @ X)            # noqa: E731
-    try:
-        theta, X, _ = quaternionic_eigsh(op, Bop.__matmul__, n, nev)
-    except NoConvergence as err:
-        raise ConvergenceError(
-            f"the eigensolver did not converge for {what} ({n // 2} quaternion "
-            f"unknowns, {nev} eigenpairs): {err}. Try a smaller k, the other "
-            "method, or a better-conditioned mesh.") from None
-    return (theta if sigma is None else sigma + 1.0 / theta), X
-
-
+# refinement and quaternionic post-processing
 def _rayleigh_ritz(Aop, Bop, X):
     """Eigenpairs of the pencil (Aop, Bop), Bop definite, on the J-closure
     of span(X).
@@ -220,22 +139,6 @@ def _rayleigh_ritz(Aop, Bop, X):
     return t, basis @ Y
 
 
-def _dense_lanczos_free(OP, B, nev):
-    """Largest |theta| of a small dense B-self-adjoint OP (B semi-definite):
-    Rayleigh-Ritz on range(OP), where B is definite."""
-    Qr, _ = np.linalg.qr(OP @ np.eye(OP.shape[0]))
-    Bs = Qr.conj().T @ B @ Qr
-    w, U = np.linalg.eigh(0.5 * (Bs + Bs.conj().T))
-    keep = w > 1e-12 * w.max()
-    basis = Qr @ (U[:, keep] / np.sqrt(w[keep]))
-    T = basis.conj().T @ B @ OP @ basis
-    theta, Y = np.linalg.eigh(0.5 * (T + T.conj().T))
-    order = np.argsort(-np.abs(theta), kind="stable")[:2 * nev]
-    return theta[order], basis @ Y[:, order]
-
-
-# ----------------------------------------------------------------------
-# quaternionic post-processing
 def _qinner(a, b, weights):
     """Quaternionic inner products sum_i w_i conj(a_i) b_i of (..., n, 4) arrays."""
     return np.einsum("i,...ic->...c", weights, Q.mul(Q.conj(a), b))
@@ -278,18 +181,18 @@ def canonicalize(phi, areas):
     return Q.mul(phi, _canonical_rotation(phi, areas)[..., None, :])
 
 
-def _quaternionic_basis(values, vectors, to_face, areas, tol=1e-6):
+def quaternionic_basis(values, vectors, to_face, areas, tol=1e-6):
     """Turn complex eigenpairs (each value twice) into quaternionic ones.
 
     values: (2p,) real, sorted ascending; vectors: (N, 2p) complex (complex
-    form of the unknowns); to_face maps (N,) to face complex vectors (2m,).
+    form of the unknowns); to_face maps (N, c) to face complex vectors (2m, c).
     Within each cluster of equal values, quaternionic Gram-Schmidt with the
     face mass gives orthonormal quaternion eigenvectors.
     Returns values (p,), unknown quaternions (p, N/2, 4), face quaternions
     (p, m, 4).
     """
     x = Q.from_complex(vectors.T)                      # (2p, N/2, 4)
-    f = Q.from_complex(np.stack([to_face(v) for v in vectors.T]))   # (2p, m, 4)
+    f = Q.from_complex(to_face(vectors).T)             # (2p, m, 4)
     scale = np.max(np.abs(values)) if values.size else 1.0
     cut = np.flatnonzero(np.diff(values) > tol * max(scale, 1e-300)) + 1
     out_vals, out_x, out_f = [], [], []
@@ -366,16 +269,18 @@ class _Problem:
             else:
                 self.B = op @ self.A if P is None else (op - P) @ self.A
             self.B = self.B.tocsr()
-            self.N = (self.A.conj().T @ self.M @ self.A).tocsc()
+            self.N = (self.A.conj().T @ self.M @ self.A).tocsr()
             # N is singular where A is (checkerboard modes of quad meshes);
             # its lumped form is positive definite and regularises safely
-            self.N_lumped = sp.diags(np.asarray(abs(self.N).sum(axis=1)).ravel()).tocsc()
+            self.N_lumped = sp.diags(np.asarray(abs(self.N).sum(axis=1)).ravel()).tocsr()
             self.labels = mesh.vertex_components
+            self.points = mesh.vertices
         else:
             self.A = sp.identity(2 * mesh.n_faces, format="csr")
             self.B = (op if P is None else op - P).tocsr()
-            self.N = self.N_lumped = self.M.tocsc()
+            self.N = self.N_lumped = self.M.tocsr()
             self.labels = mesh.face_components
+            self.points = mesh.face_centroids
 
     def quaternions(self, X):
         """Unknown and face quaternions of complex-form columns X."""
@@ -459,20 +364,21 @@ def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
     areas = mesh.face_areas
     # Eq. 26, and Eq. 25 as its case A = I (then it reads D M^-1 D phi =
     # lambda D phi): iterate on the positive definite left-hand side.
-    L = (prob.B.conj().T @ sp.diags(1.0 / prob.M.diagonal()) @ prob.B).tocsc()
+    L = (prob.B.conj().T @ sp.diags(1.0 / prob.M.diagonal()) @ prob.B).tocsr()
     R = prob.A.conj().T @ prob.B
-    R = (0.5 * (R + R.conj().T)).tocsc()
+    R = (0.5 * (R + R.conj().T)).tocsr()
     # L is singular on exact kernels of B (found below): regularise far below
     # any eigenvalue of interest.
     delta = 1e-14 * L.diagonal().real.sum() / prob.N.diagonal().real.sum()
     kernel = _constant_kernel(prob)
     need = k - kernel.shape[1] // 2
-    Lreg = (L + delta * prob.N_lumped).tocsc()
+    Lreg = (L + delta * prob.N_lumped).tocsr()
     lam, X = np.zeros(0), np.zeros((L.shape[0], 0), dtype=complex)
     nev = need + 2       # a margin, so that no cluster is cut at the boundary
     while need > 0:
-        mu, X = _eigenpairs(R, Lreg, min(nev, L.shape[0] // 2 - 1),
-                            f"the {method} problem (Eq. {26 if method == 'vertex' else 25})")
+        mu, X = eigenpairs(R, Lreg, min(nev, L.shape[0] // 2 - 1),
+                            f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
+                            prob.points)
         # drop vectors whose face values vanish (A x ~ 0, e.g. the
         # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
         # there and their "eigenvalues" only reflect the regularisation
@@ -494,7 +400,7 @@ def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
     lam = np.concatenate([np.zeros(kernel.shape[1]), lam])
     X = np.concatenate([kernel, X], axis=1)
     order = np.argsort(lam, kind="stable")
-    values, x, f = _quaternionic_basis(lam[order], X[:, order], prob.A.__matmul__, areas)
+    values, x, f = quaternionic_basis(lam[order], X[:, order], prob.A.__matmul__, areas)
     if values.size < k:
         raise ConvergenceError(
             f"only {values.size} of {k} quaternionic eigenpairs could be resolved "
@@ -534,9 +440,9 @@ def solve_spin(mesh, rho, operator="intrinsic", method="vertex", averaging="plai
     """
     prob = _Problem(mesh, operator, method, rho, averaging)
     areas = mesh.face_areas
-    L = (prob.B.conj().T @ prob.B).tocsc()
+    L = (prob.B.conj().T @ prob.B).tocsr()
     delta = 1e-8 * L.diagonal().real.sum() / prob.N.diagonal().real.sum()
-    sig, X = _eigenpairs(L, prob.N, 1, "the singular problem (Eq. 27)",
+    sig, X = eigenpairs(L, prob.N, 1, "the singular problem (Eq. 27)", prob.points,
                          sigma=-delta, definite_shift=True, regulariser=prob.N_lumped)
     x = X[:, np.argmin(sig)][:, None]
     phi_x, phi_f = prob.quaternions(x)

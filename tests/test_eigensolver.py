@@ -5,7 +5,7 @@ import pytest
 import scipy.linalg as la
 
 from dirac import quaternion as Q
-from dirac.eigensolver import J, NoConvergence, quaternionic_eigsh
+from dirac.eigensolver import ConvergenceError, J, quaternionic_eigsh
 
 
 def random_hermitian_quaternionic(n, rng, spectrum=None):
@@ -61,6 +61,6 @@ def test_reports_no_convergence():
     rng = np.random.default_rng(3)
     n = 200
     H = random_hermitian_quaternionic(n, rng)
-    with pytest.raises(NoConvergence):
+    with pytest.raises(ConvergenceError):
         quaternionic_eigsh(lambda U: H @ U, lambda U: U, 2 * n, 20, max_dim=44,
                            tol=1e-14)

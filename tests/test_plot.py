@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 
-from dirac import plot  # noqa: E402
+from dirac import plot, shapes  # noqa: E402
 from dirac.mesh import Mesh  # noqa: E402
 
 FRONT = (0.0, 0.0, 1.0)  # with up="y": screen (x, y) = world (x, y), depth = z
@@ -33,21 +33,6 @@ def bumpy():
     rng = np.random.default_rng(0)
     V = V / np.linalg.norm(V, axis=1, keepdims=True)
     return Mesh(V * rng.uniform(0.95, 1.05, (len(V), 1)), F)
-
-
-def uv_sphere(n_lon, n_lat):
-    """Unit sphere, y up: quads between latitude rings, triangles at the poles."""
-    theta = np.linspace(0.0, np.pi, n_lat + 1)[1:-1]
-    phi = np.linspace(0.0, 2.0 * np.pi, n_lon, endpoint=False)
-    t, p = np.meshgrid(theta, phi, indexing="ij")
-    V = np.stack([np.sin(t) * np.cos(p), np.cos(t), np.sin(t) * np.sin(p)], axis=-1)
-    V = np.vstack([V.reshape(-1, 3), [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0]]])
-    ring = np.arange((n_lat - 1) * n_lon).reshape(n_lat - 1, n_lon)
-    nxt = np.roll(ring, -1, axis=1)
-    quads = np.stack([nxt[:-1], nxt[1:], ring[1:], ring[:-1]], axis=-1).reshape(-1, 4)
-    north = np.stack([nxt[0], ring[0], np.full(n_lon, len(V) - 2)], axis=-1)
-    south = np.stack([ring[-1], nxt[-1], np.full(n_lon, len(V) - 1)], axis=-1)
-    return Mesh(V, list(quads) + list(north) + list(south))
 
 
 def torus(n=12, k=8):
@@ -164,7 +149,7 @@ def test_quad_mesh_renders_quads():
 
 
 def test_mixed_polygons_are_drawn_as_their_loops():
-    sphere = uv_sphere(12, 6)
+    sphere = shapes.uv_sphere(n_lat=6, n_lon=12, quads=True)
     scale = np.random.default_rng(2).uniform(0.97, 1.03, (sphere.n_vertices, 1))
     mesh = Mesh(sphere.vertices * scale, sphere.faces)  # no front/back symmetry
     assert set(mesh.face_sizes) == {3, 4}
@@ -211,7 +196,7 @@ def test_savefig_writes_png_at_dpi(bumpy, tmp_path):
 
 
 def test_render_row_layout(bumpy):
-    meshes = [bumpy, uv_sphere(8, 4), torus()]
+    meshes = [bumpy, shapes.uv_sphere(n_lat=4, n_lon=8, quads=True), torus()]
     values = [bumpy.face_centroids[:, 0], None, 3 + torus().face_centroids[:, 1]]
     fig = plot.render_row(meshes, values, ["W = 1.00", "b", "c"])
     assert len(fig.axes) == 4

@@ -34,8 +34,8 @@ import scipy.sparse as sp
 from .. import quaternion as Q
 from ..curvature import mean_curvature
 from ..operators import quaternionic
-from ..spectra import (spectrum,
-                       _eigenpairs, canonicalize)
+from ..eigensolver import eigenpairs
+from ..spectra import canonicalize, spectrum
 from ._common import (check_mesh, corner_opposite_edges,
                       cotan_laplacian, normalized_like, positions_from_edges,
                       vertex_mass)
@@ -161,8 +161,8 @@ def _spin_vertex_quaternions(mesh, rho):
     L = (0.5 * (L + L.conj().T)).tocsc()
     N = sp.diags(np.repeat(vertex_mass(mesh, "barycentric"), 2)).tocsc()
     delta = 1e-8 * L.diagonal().real.sum() / N.diagonal().real.sum()
-    sig, X = _eigenpairs(L, N, 1, "the CPS11 spin transformation (Sec. 5.3)",
-                         sigma=-delta, definite_shift=True)
+    sig, X = eigenpairs(L, N, 1, "the CPS11 spin transformation (Sec. 5.3)",
+                         mesh.vertices, sigma=-delta, definite_shift=True)
     lam = canonicalize(Q.from_complex(X[:, np.argmin(sig)]), N.diagonal().real[::2])
     return lam / np.sqrt(np.mean(np.sum(lam ** 2, axis=1))), float(max(sig.min(), 0.0))
 

@@ -47,7 +47,8 @@ from .. import quaternion as Q
 from ..descriptors import kernel_signature
 from ..mesh import Mesh
 from ..operators import quaternionic
-from ..spectra import _eigenpairs, _quaternionic_basis, canonicalize
+from ..eigensolver import eigenpairs
+from ..spectra import canonicalize, quaternionic_basis
 from ._common import (check_mesh, check_positive_int, cotan_laplacian, vertex_mass)
 
 __all__ = ["relative_dirac", "relative_dirac_spectrum", "ljc17_signature"]
@@ -137,10 +138,10 @@ def relative_dirac_spectrum(mesh, k, tau=1.0, unit_area=True):
     a = vertex_mass(m, "barycentric")
     N = sp.diags(np.repeat(a, 2)).tocsc()
     delta = 1e-8 * R.diagonal().real.sum() / N.diagonal().real.sum()
-    t, X = _eigenpairs(R, N, k, "the relative Dirac operator (LJC17)",
+    t, X = eigenpairs(R, N, k, "the relative Dirac operator (LJC17)", m.vertices,
                        sigma=-delta, definite_shift=True)
     order = np.argsort(t, kind="stable")
-    values, _, vectors = _quaternionic_basis(t[order], X[:, order], lambda v: v, a)
+    values, _, vectors = quaternionic_basis(t[order], X[:, order], lambda v: v, a)
     return np.maximum(values, 0.0), canonicalize(vectors, a)
 
 
