@@ -255,7 +255,7 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
     # the whole problem is renumbered once, so that the solves need no
     # permutation; symmetric, so that no pivoting is needed where definite
     p = _quaternion_ordering(factored, points)
-    Aop, Bop, factored = (X.tocsr()[p][:, p] for X in (Aop, Bop, factored))
+    Aop, Bop, factored = (X.tocsr()[p][:, p].astype(complex) for X in (Aop, Bop, factored))
     lu = sla.splu(factored.tocsc(), permc_spec="NATURAL",
                   diag_pivot_thresh=0.0 if definite else 0.1,
                   options=dict(SymmetricMode=True))

@@ -184,12 +184,32 @@ def canonicalize(phi, areas):
 def quaternionic_basis(values, vectors, to_face, areas, tol=1e-6):
     """Turn complex eigenpairs (each value twice) into quaternionic ones.
 
-    values: (2p,) real, sorted ascending; vectors: (N, 2p) complex (complex
-    form of the unknowns); to_face maps (N, c) to face complex vectors (2m, c).
-    Within each cluster of equal values, quaternionic Gram-Schmidt with the
-    face mass gives orthonormal quaternion eigenvectors.
-    Returns values (p,), unknown quaternions (p, N/2, 4), face quaternions
-    (p, m, 4).
+    Within each cluster of equal values (to ``tol`` relative to the largest
+    |value|), quaternionic Gram-Schmidt in the face mass gives orthonormal
+    quaternion eigenvectors, one per quaternionic multiplicity.
+
+    Parameters
+    ----------
+    values : (2p,) float array
+        Sorted ascending, each quaternionic eigenvalue twice.
+    vectors : (N, 2p) complex array
+        Complex form of the unknowns (:mod:`dirac.quaternion`).
+    to_face : callable
+        Maps (N, c) arrays to the complex face values (2m, c); the identity
+        where the unknowns live on the faces.
+    areas : (m,) float array
+        Face (or unknown) areas of the mass inner product.
+
+    Returns
+    -------
+    values : (p,) float array
+    unknowns : (p, N/2, 4) float array
+    faces : (p, m, 4) float array
+
+    Raises
+    ------
+    ConvergenceError
+        If a cluster's copies do not span a quaternionic eigenspace.
     """
     x = Q.from_complex(vectors.T)                      # (2p, N/2, 4)
     f = Q.from_complex(to_face(vectors).T)             # (2p, m, 4)

@@ -64,3 +64,25 @@ def test_reports_no_convergence():
     with pytest.raises(ConvergenceError):
         quaternionic_eigsh(lambda U: H @ U, lambda U: U, 2 * n, 20, max_dim=44,
                            tol=1e-14)
+
+
+@pytest.mark.parametrize("sigma", [None, 0.3])
+def test_eigenpairs_of_a_mesh_pencil_in_the_given_numbering(sigma):
+    # D phi = t M phi on the faces of icosphere(2) (spectrum symmetric: ask for
+    # 2 quaternionic pairs, +-t of the largest |t|): 640 complex unknowns,
+    # above the dense limit, so the pencil is renumbered by nested dissection
+    # and factorised; the vectors must come back in the mesh's numbering
+    import dirac
+    from dirac.eigensolver import eigenpairs
+    mesh = dirac.shapes.icosphere(2)
+    D = dirac.intrinsic_dirac(mesh, form="complex").tocsr()
+    M = dirac.mass_matrix(mesh, form="complex").tocsr()
+    t, X = eigenpairs(D, M, 2, "a test pencil", mesh.face_centroids, sigma=sigma)
+    dense = la.eigh(D.toarray(), M.toarray(), eigvals_only=True)
+    key = -np.abs(dense) if sigma is None else np.abs(dense - sigma)
+    assert np.allclose(np.sort(t), np.sort(dense[np.argsort(key)][:4]), rtol=1e-9)
+    # the residual in the M^-1 norm, X being M-orthonormal: tol 1e-6 relative
+    r = D @ X - (M @ X) * t
+    assert np.all(np.sqrt(np.sum(np.abs(r) ** 2 / M.diagonal()[:, None], axis=0))
+                  < 1e-5 * np.abs(t))
+    assert np.allclose(X.conj().T @ (M @ X), np.eye(4), atol=1e-8)
