@@ -13,6 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from tqdm.auto import tqdm
 
+from .checks import check_int
 from . import quaternion as Q
 from .mesh import Mesh
 from .spectra import canonicalize, spectrum
@@ -28,12 +29,6 @@ __all__ = ["dirac_immersion", "fair", "Invariants", "invariants",
 def _check_mesh(mesh, name="mesh"):
     if not isinstance(mesh, Mesh):
         raise TypeError(f"{name} must be a dirac.Mesh, got {type(mesh).__name__}")
-
-
-def _check_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
 
 
 def _check_immersable(mesh):
@@ -119,7 +114,7 @@ def dirac_immersion(mesh, k=1, method="vertex", averaging="plain"):
         torus, an annulus), saying why, or if the transformation
         degenerates faces.
     """
-    k = _check_int("k", k, 1)
+    k = check_int("k", k, 1)
     _check_immersable(mesh)
     return spin_transform(mesh, _positive_eigenfunction(mesh, k, method, averaging),
                           "intrinsic")
@@ -149,7 +144,7 @@ def fair(mesh, iterations, progress=True, method="vertex", averaging="plain"):
         ``iterations + 1`` meshes: the input, then each iterate (centred,
         with the input's total area).
     """
-    iterations = _check_int("iterations", iterations, 1)
+    iterations = check_int("iterations", iterations, 1)
     _check_immersable(mesh)
     meshes = [mesh]
     for _ in tqdm(range(iterations), desc="fast fairing", disable=not progress):
@@ -312,7 +307,7 @@ def spectral_reconstruction(mesh, k, method="vertex", averaging="plain"):
         Same faces, centred, with the input's total area.
     """
     _check_mesh(mesh)
-    k = _check_int("k", k, 1)
+    k = check_int("k", k, 1)
     phi = spectrum(mesh, k, "intrinsic", method, averaging=averaging).phi
     units = np.eye(4)
     basis = Q.mul(phi[:, None], units[None, :, None, :])        # (k, 4, m, 4)
@@ -344,7 +339,7 @@ def laplace_reconstruction(mesh, k):
     """
     from .baselines.laplace import laplace_spectrum, vertex_mass   # baselines import us
     _check_mesh(mesh)
-    k = _check_int("k", k, 1)
+    k = check_int("k", k, 1)
     if k >= mesh.n_vertices:
         raise ValueError(f"k must be smaller than the number of vertices "
                          f"({mesh.n_vertices}), got {k}")

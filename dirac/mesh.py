@@ -20,6 +20,16 @@ __all__ = ["Mesh"]
 _MAX_LISTED = 5
 
 
+def _read_only(method):
+    """A cached property whose array is returned read-only (a Mesh is immutable)."""
+    def compute(self):
+        out = method(self)
+        out.setflags(write=False)
+        return out
+    compute.__doc__, compute.__name__ = method.__doc__, method.__name__
+    return cached_property(compute)
+
+
 def _listing(items):
     items = list(items)
     text = ", ".join(str(x) for x in items[:_MAX_LISTED])
@@ -241,10 +251,8 @@ class Mesh:
     def faces(self):
         """Faces as an (m, k) int array when all have k corners, else a list of arrays."""
         if np.all(self._sizes == self._sizes[0]):
-            out = self._corners.reshape(self.n_faces, self._sizes[0])
-        else:
-            out = np.split(self._corners, self._start[1:])
-        return out
+            return self._corners.reshape(self.n_faces, self._sizes[0])
+        return np.split(self._corners, self._start[1:])
 
     @property
     def corners(self):
@@ -275,7 +283,7 @@ class Mesh:
 
     # ------------------------------------------------------------------
     # geometry
-    @cached_property
+    @_read_only
     def vector_areas(self):
         """(m, 3) float array: vector area 1/2 sum_c v_c x v_{c+1} of each face."""
         p = self._V[self._corners]
@@ -284,78 +292,63 @@ class Mesh:
         cr = np.cross(p - o, q - o)
         out = np.zeros((self.n_faces, 3))
         np.add.at(out, self._corner_face, 0.5 * cr)
-        out.setflags(write=False)
         return out
 
-    @cached_property
+    @_read_only
     def face_areas(self):
         """(m,) float array: face areas A_i (norm of the vector area; area^1)."""
-        out = np.linalg.norm(self.vector_areas, axis=1)
-        out.setflags(write=False)
-        return out
+        return np.linalg.norm(self.vector_areas, axis=1)
 
-    @cached_property
+    @_read_only
     def face_normals(self):
         """(m, 3) float array: unit face normals n_i (normalised vector areas)."""
-        out = self.vector_areas / self.face_areas[:, None]
-        out.setflags(write=False)
-        return out
+        return self.vector_areas / self.face_areas[:, None]
 
-    @cached_property
+    @_read_only
     def face_centroids(self):
         """(m, 3) float array: mean of each face's vertices."""
         out = np.zeros((self.n_faces, 3))
         np.add.at(out, self._corner_face, self._V[self._corners])
         out /= self._sizes[:, None]
-        out.setflags(write=False)
         return out
 
     @property
     def total_area(self):
         return float(self.face_areas.sum())
 
-    @cached_property
+    @_read_only
     def vertex_normals(self):
         """(n, 3) float array: unit vertex normals, sums of incident vector areas."""
         out = np.zeros((self.n_vertices, 3))
         np.add.at(out, self._corners, self.vector_areas[self._corner_face])
         out /= np.linalg.norm(out, axis=1, keepdims=True)
-        out.setflags(write=False)
         return out
 
     # ------------------------------------------------------------------
     # dual edges (interior edges with their two faces)
-    @cached_property
+    @_read_only
     def dual_faces(self):
         """(E, 2) int array: the faces (i, j) on either side of each interior edge."""
-        out = self._corner_face[self._dual_halfedge]
-        out.setflags(write=False)
-        return out
+        return self._corner_face[self._dual_halfedge]
 
-    @cached_property
+    @_read_only
     def dual_edge_vertices(self):
         """(E, 2) int array: (a, b), the interior edge as directed in face i."""
         h = self._dual_halfedge[:, 0]
-        out = np.stack([self._corners[h], self._corners[self._corner_next[h]]], axis=1)
-        out.setflags(write=False)
-        return out
+        return np.stack([self._corners[h], self._corners[self._corner_next[h]]], axis=1)
 
-    @cached_property
+    @_read_only
     def dual_edge_vectors(self):
         """(E, 3) float array: e_ij = v_b - v_a, the edge as seen from face i."""
         a, b = self.dual_edge_vertices.T
-        out = self._V[b] - self._V[a]
-        out.setflags(write=False)
-        return out
+        return self._V[b] - self._V[a]
 
-    @cached_property
+    @_read_only
     def edge_lengths(self):
         """(E,) float array: |e_ij| of each interior edge."""
-        out = np.linalg.norm(self.dual_edge_vectors, axis=1)
-        out.setflags(write=False)
-        return out
+        return np.linalg.norm(self.dual_edge_vectors, axis=1)
 
-    @cached_property
+    @_read_only
     def bending_angles(self):
         """(E,) float array: signed bending angle theta_ij in (-pi, pi), radians.
 
@@ -363,10 +356,8 @@ class Mesh:
         components orthogonal to e_ij (SPEC.md); positive on convex edges.
         """
         i, j = self.dual_faces.T
-        out = signed_bending_angles(self.dual_edge_vectors, self.face_normals[i],
-                                    self.face_normals[j])
-        out.setflags(write=False)
-        return out
+        return signed_bending_angles(self.dual_edge_vectors, self.face_normals[i],
+                                     self.face_normals[j])
 
     @cached_property
     def net_violation(self):
@@ -380,15 +371,13 @@ class Mesh:
 
     # ------------------------------------------------------------------
     # boundary and global topology
-    @cached_property
+    @_read_only
     def boundary_edges(self):
         """(B, 2) int array: boundary edges (a, b) as directed in their face."""
         h = self._boundary_halfedge
-        out = np.stack([self._corners[h], self._corners[self._corner_next[h]]], axis=1)
-        out.setflags(write=False)
-        return out
+        return np.stack([self._corners[h], self._corners[self._corner_next[h]]], axis=1)
 
-    @cached_property
+    @_read_only
     def boundary_edge_faces(self):
         """(B,) int array: the face of each boundary edge."""
         return self._corner_face[self._boundary_halfedge]
@@ -397,13 +386,11 @@ class Mesh:
     def is_closed(self):
         return self._boundary_halfedge.size == 0
 
-    @cached_property
+    @_read_only
     def edges(self):
         """(E + B, 2) int array: every edge once, interior ones first, directed as
         in their (first) face."""
-        out = np.concatenate([self.dual_edge_vertices, self.boundary_edges])
-        out.setflags(write=False)
-        return out
+        return np.concatenate([self.dual_edge_vertices, self.boundary_edges])
 
     @cached_property
     def n_boundary_loops(self):
@@ -415,14 +402,14 @@ class Mesh:
         n, labels = sp.csgraph.connected_components(g, directed=False)
         return int(np.unique(labels[np.unique(be)]).size)
 
-    @cached_property
+    @_read_only
     def face_components(self):
         """(m,) int array: connected component of each face (through shared edges)."""
         i, j = self.dual_faces.T
         g = sp.coo_matrix((np.ones(i.size), (i, j)), shape=(self.n_faces,) * 2)
         return sp.csgraph.connected_components(g, directed=False)[1]
 
-    @cached_property
+    @_read_only
     def vertex_components(self):
         """(n,) int array: connected component of each vertex."""
         out = np.zeros(self.n_vertices, dtype=np.int64)

@@ -28,6 +28,7 @@ import igl
 import numpy as np
 from scipy.spatial import ConvexHull, cKDTree
 
+from .checks import check_int
 from .mesh import Mesh
 
 __all__ = [
@@ -35,12 +36,6 @@ __all__ = [
     "flipped_icosphere", "invert", "torus", "folded_plane", "catenoid_patch",
     "helicoid_patch", "bumpy_plane",
 ]
-
-
-def _check_int(name, value, minimum):
-    if not isinstance(value, numbers.Integral) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
 
 
 def _grid_faces(nx, ny, wrap_x=False, wrap_y=False, quads=False):
@@ -70,7 +65,7 @@ def icosphere(level=4):
         sphere, outward oriented. ``level=4`` is the mesh of SPEC.md's
         spurious-mode example (5120 faces).
     """
-    level = _check_int("level", level, 0)
+    level = check_int("level", level, 0)
     V, F = igl.icosahedron()
     if level:
         V, F = igl.loop(V, F, level)
@@ -102,8 +97,8 @@ def uv_sphere(n_lat=16, n_lon=32, quads=False):
         oriented; ``2 n_lon`` cap triangles and ``(n_lat - 2) n_lon`` quads
         (or twice as many triangles).
     """
-    n_lat = _check_int("n_lat", n_lat, 2)
-    n_lon = _check_int("n_lon", n_lon, 3)
+    n_lat = check_int("n_lat", n_lat, 2)
+    n_lon = check_int("n_lon", n_lon, 3)
     theta = np.pi * np.arange(1, n_lat)[:, None] / n_lat   # polar angle
     phi = 2 * np.pi * np.arange(n_lon)[None, :] / n_lon     # longitude
     rings = np.stack(np.broadcast_arrays(np.sin(theta) * np.cos(phi),
@@ -177,14 +172,14 @@ def random_sphere(n=500, seed=None, min_spacing=None, oversample=20):
         outward oriented, vertices on the unit sphere. Without
         ``min_spacing`` the triangles are irregular (slivers).
     """
-    n = _check_int("n", n, 4)
+    n = check_int("n", n, 4)
     rng = np.random.default_rng(seed)
     if min_spacing is None:
         P = rng.standard_normal((n, 3))
     else:
         if not 0 < min_spacing <= 1:
             raise ValueError(f"min_spacing must be in (0, 1], got {min_spacing!r}")
-        oversample = _check_int("oversample", oversample, 1)
+        oversample = check_int("oversample", oversample, 1)
         P = rng.standard_normal((oversample * n, 3))
     P /= np.linalg.norm(P, axis=1, keepdims=True)
     if min_spacing is not None:
@@ -397,8 +392,8 @@ def torus(R=1.0, r=0.5, n_major=48, n_minor=24, twist=0, cross_section="circle")
     The quarter-step offset in t keeps the samples off the figure eight's
     double point (t = 0, 1/2), so without twist no two vertices coincide.
     """
-    n_major = _check_int("n_major", n_major, 3)
-    n_minor = _check_int("n_minor", n_minor, 3)
+    n_major = check_int("n_major", n_major, 3)
+    n_minor = check_int("n_minor", n_minor, 3)
     if not isinstance(twist, numbers.Integral):
         raise ValueError(f"twist must be an integer (turns), got {twist!r}")
     if cross_section not in ("circle", "figure8"):
@@ -451,8 +446,8 @@ def folded_plane(n=17, folds=2, angle=(np.pi / 2, -np.pi / 3), size=1.0):
         normals +z before folding. ``folds=0`` or ``angle=0`` gives the flat
         grid.
     """
-    folds = _check_int("folds", folds, 0)
-    n = _check_int("n", n, folds + 2)
+    folds = check_int("folds", folds, 0)
+    n = check_int("n", n, folds + 2)
     angles = np.resize(np.asarray(angle, dtype=float), folds)
     P, F = igl.triangulated_grid(n, n)
     V = np.column_stack([(P - 0.5) * size, np.zeros(n * n)])
@@ -470,8 +465,8 @@ def folded_plane(n=17, folds=2, angle=(np.pi / 2, -np.pi / 3), size=1.0):
 def _conformal_domain(n_u, n_v, u_max, v_max):
     """Grid (u, v) on [-u_max, u_max] x [-v_max, v_max] with its faces,
     counter-clockwise in the (v, u) plane."""
-    n_u = _check_int("n_u", n_u, 2)
-    n_v = _check_int("n_v", n_v, 2)
+    n_u = check_int("n_u", n_u, 2)
+    n_v = check_int("n_v", n_v, 2)
     if not 0 < v_max < np.pi:
         raise ValueError(f"v_max must be in (0, pi) so the patch is a disk, got {v_max!r}")
     if not u_max > 0:
@@ -578,7 +573,7 @@ def bumpy_plane(n=33, size=2.0, amplitude=0.3, width=0.2, jitter=0.0,
         Open triangle mesh with n^2 vertices and 2 (n-1)^2 faces, normals
         towards +z before the rotation.
     """
-    n = _check_int("n", n, 2)
+    n = check_int("n", n, 2)
     if not 0 <= jitter < 0.25:
         raise ValueError(f"jitter must be in [0, 1/4), got {jitter!r}")
     P, F = igl.triangulated_grid(n, n)

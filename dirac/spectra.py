@@ -359,10 +359,11 @@ def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
     Notes
     -----
     Solver: quaternionic block Lanczos (:mod:`dirac.eigensolver`) on the
-    complex form, with a sparse LU ordered by quaternions. It iterates on
-    ``(A^T D~ M^-1 D~ A)^-1 (A^T D~ A)`` (A = I for the face problem),
-    whose eigenvalues of largest magnitude are the reciprocals of the wanted
-    ones; only a positive definite matrix is factorised.
+    complex form, with a sparse LU ordered by nested dissection of the
+    mesh. It iterates on ``(A^T D~ M^-1 D~ A)^-1 (A^T D~ A)`` (A = I for
+    the face problem), whose eigenvalues of largest magnitude are the
+    reciprocals of the wanted ones; only a positive definite matrix is
+    factorised.
     On closed components the extrinsic operator maps constant spinors to
     exactly zero, so both sides vanish on them; they are found explicitly
     and reported as lambda = 0.

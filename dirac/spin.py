@@ -24,6 +24,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from tqdm.auto import tqdm
 
+from .checks import check_int
 from . import quaternion as Q
 from .curvature import mean_curvature_half_density
 from .mesh import Mesh
@@ -67,12 +68,6 @@ def _check_phi(mesh, phi):
         raise ValueError(f"phi vanishes on {zero.size} faces (e.g. {zero[:5].tolist()}); "
                          "a spin transformation would collapse them")
     return phi
-
-
-def _check_int(name, value, minimum):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
 
 
 def _check_same_faces(source, target):
@@ -367,7 +362,7 @@ def transfer_curvature_iterative(source, target, iterations=40, step=0.3,
     _check_mesh(target, "target")
     _check_same_faces(source, target)
     _check_operator(operator)
-    iterations = _check_int("iterations", iterations, 1)
+    iterations = check_int("iterations", iterations, 1)
     if not (isinstance(step, (int, float, np.floating)) and 0 < step <= 1):
         raise ValueError(f"step must be a number in (0, 1], got {step!r}")
     h_target = mean_curvature_half_density(target)

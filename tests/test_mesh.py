@@ -351,8 +351,10 @@ def test_with_vertices_keeps_faces():
 
 def test_properties_are_read_only():
     m = shapes.icosphere(1)
-    for a in (m.vertices, m.face_areas, m.face_normals, m.dual_edge_vectors,
-              m.bending_angles, m.dual_faces):
+    for a in (m.vertices, m.vector_areas, m.face_areas, m.face_normals, m.face_centroids,
+              m.vertex_normals, m.dual_faces, m.dual_edge_vertices, m.dual_edge_vectors,
+              m.edge_lengths, m.bending_angles, m.edges, m.face_components,
+              m.vertex_components):
         with pytest.raises(ValueError):
             a[0] = 0
 

@@ -22,14 +22,6 @@ def check_mesh(mesh, triangles=True, who="this baseline"):
     return mesh
 
 
-def check_positive_int(name, value, upper=None):
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1 \
-            or (upper is not None and value > upper):
-        bound = f"[1, {upper}]" if upper is not None else ">= 1"
-        raise ValueError(f"{name} must be an integer in {bound}, got {value!r}")
-    return int(value)
-
-
 def cotan_laplacian(mesh):
     """(n, n) positive semi-definite cotangent Laplacian ``-igl.cotmatrix``
     (off-diagonal entries -(cot a + cot b)/2), on the fan triangulation."""

@@ -27,7 +27,8 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from ..curvature import mean_curvature
-from ._common import check_mesh, check_positive_int
+from ..checks import check_int
+from ._common import check_mesh
 from .cps11 import cps11_spin_transform
 
 __all__ = ["cps13_project", "conformal_willmore_flow"]
@@ -88,7 +89,7 @@ def conformal_willmore_flow(mesh, tau=0.5, steps=3, progress=True):
         stops there and a warning is issued.
     """
     check_mesh(mesh, who="conformal_willmore_flow")
-    steps = check_positive_int("steps", steps)
+    steps = check_int("steps", steps)
     if not (isinstance(tau, (int, float, np.floating)) and np.isfinite(tau) and tau > 0):
         raise ValueError(f"tau must be a positive number, got {tau!r}")
     out = [mesh]

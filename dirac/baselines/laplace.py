@@ -10,7 +10,8 @@ import scipy.linalg as sla_dense
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from ._common import check_mesh, check_positive_int, cotan_laplacian, vertex_mass
+from ..checks import check_int
+from ._common import check_mesh, cotan_laplacian, vertex_mass
 
 __all__ = ["laplace_spectrum"]
 
@@ -57,7 +58,7 @@ def laplace_spectrum(mesh, k, mass="voronoi"):
     """
     check_mesh(mesh, triangles=False)
     n = mesh.n_vertices
-    k = check_positive_int("k", k, n - 1)
+    k = check_int("k", k, 1, n - 1)
     L = cotan_laplacian(mesh)
     m = vertex_mass(mesh, mass)
     if n <= _DENSE_LIMIT:

@@ -49,7 +49,8 @@ from ..mesh import Mesh
 from ..operators import quaternionic
 from ..eigensolver import eigenpairs
 from ..spectra import canonicalize, quaternionic_basis
-from ._common import (check_mesh, check_positive_int, cotan_laplacian, vertex_mass)
+from ..checks import check_int
+from ._common import (check_mesh, cotan_laplacian, vertex_mass)
 
 __all__ = ["relative_dirac", "relative_dirac_spectrum", "ljc17_signature"]
 
@@ -132,7 +133,7 @@ def relative_dirac_spectrum(mesh, k, tau=1.0, unit_area=True):
         with the vertex areas).
     """
     check_mesh(mesh, who="relative_dirac_spectrum")
-    k = check_positive_int("k", k, mesh.n_vertices // 2)
+    k = check_int("k", k, 1, mesh.n_vertices // 2)
     m = _scaled(mesh, unit_area)
     R = relative_dirac(m, tau, form="complex", unit_area=False).tocsc()
     a = vertex_mass(m, "barycentric")
