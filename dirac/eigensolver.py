@@ -26,7 +26,7 @@ import scipy.sparse.linalg as sla
 
 from .ordering import nested_dissection
 
-__all__ = ["ConvergenceError", "J", "eigenpairs", "quaternionic_eigsh"]
+__all__ = ["ConvergenceError", "J", "eigenpairs", "quaternionic_eigsh", "rayleigh_ritz"]
 
 _DENSE_LIMIT = 600          # complex unknowns below which dense LAPACK is used
 
@@ -241,12 +241,15 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
             t, X = sla_dense.eigh(Aop.toarray(), Bop.toarray())
             keep = np.argsort(-np.abs(t), kind="stable")[:2 * nev]
             return t[keep], X[:, keep]
-        # dense shift-invert keeps semi-definite Bop out of LAPACK's way
+        # dense shift-invert keeps semi-definite Bop out of LAPACK's way:
+        # OP = (Aop - s R)^-1 Bop is Bop-self-adjoint, and Bop is definite on
+        # its range
         R = Bop if regulariser is None else regulariser
-        F = np.linalg.inv((Aop - sigma * R).toarray())
         Bd = Bop.toarray()
-        theta, X = _dense_lanczos_free(F @ Bd, Bd, nev)
-        return sigma + 1.0 / theta, X
+        OP = np.linalg.solve((Aop - sigma * R).toarray(), Bd)
+        theta, X = rayleigh_ritz(Bd @ OP, Bd, np.linalg.qr(OP)[0], cutoff=1e-12)
+        keep = np.argsort(-np.abs(theta), kind="stable")[:2 * nev]
+        return sigma + 1.0 / theta[keep], X[:, keep]
     if sigma is None:
         factored, definite = Bop, True
     else:
@@ -272,15 +275,19 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
     return (theta if sigma is None else sigma + 1.0 / theta), X
 
 
-def _dense_lanczos_free(OP, B, nev):
-    """Largest |theta| of a small dense B-self-adjoint OP (B semi-definite):
-    Rayleigh-Ritz on range(OP), where B is definite."""
-    Qr, _ = np.linalg.qr(OP @ np.eye(OP.shape[0]))
-    Bs = Qr.conj().T @ B @ Qr
-    w, U = np.linalg.eigh(0.5 * (Bs + Bs.conj().T))
-    keep = w > 1e-12 * w.max()
-    basis = Qr @ (U[:, keep] / np.sqrt(w[keep]))
-    T = basis.conj().T @ B @ OP @ basis
-    theta, Y = np.linalg.eigh(0.5 * (T + T.conj().T))
-    order = np.argsort(-np.abs(theta), kind="stable")[:2 * nev]
-    return theta[order], basis @ Y[:, order]
+def rayleigh_ritz(Aop, Bop, Z, cutoff=1e-10):
+    """Eigenpairs of the Hermitian pencil (Aop, Bop) on span(Z).
+
+    Z (n, c) is Bop-orthonormalised through the eigendecomposition of its
+    Gram matrix, leaving out the directions whose Gram eigenvalue is below
+    ``cutoff`` times the largest (dependent columns, or the kernel of a
+    semi-definite Bop). Returns the Ritz values (ascending) and the
+    Bop-orthonormal Ritz vectors (n, rank).
+    """
+    G = Z.conj().T @ (Bop @ Z)
+    g, U = np.linalg.eigh(0.5 * (G + G.conj().T))
+    keep = g > cutoff * g.max()
+    basis = Z @ (U[:, keep] / np.sqrt(g[keep]))
+    T = basis.conj().T @ (Aop @ basis)
+    t, Y = np.linalg.eigh(0.5 * (T + T.conj().T))
+    return t, basis @ Y

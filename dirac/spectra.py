@@ -25,7 +25,7 @@ import scipy.sparse as sp
 
 from . import quaternion as Q
 from .mesh import Mesh
-from .eigensolver import ConvergenceError, J, eigenpairs
+from .eigensolver import ConvergenceError, J, eigenpairs, rayleigh_ritz
 from .operators import averaging_matrix, dirac_operator, mass_matrix
 
 __all__ = ["Spectrum", "SpinSolution", "spectrum", "solve_spin", "canonicalize",
@@ -118,27 +118,7 @@ def _operator_name(operator):
 
 
 # ----------------------------------------------------------------------
-# refinement and quaternionic post-processing
-def _rayleigh_ritz(Aop, Bop, X):
-    """Eigenpairs of the pencil (Aop, Bop), Bop definite, on the J-closure
-    of span(X).
-
-    Closing the subspace under right multiplication by j makes the Ritz
-    values come in exact Kramers pairs, whatever the accuracy of X (the
-    dense solver's copies differ by up to 1e-5 on ill-conditioned pencils);
-    with Aop = D it also undoes the squared condition number of the form
-    the solver iterates on (A^T D M^-1 D A), restoring small eigenvalues.
-    """
-    Z = np.concatenate([X, J(X)], axis=1)
-    G = Z.conj().T @ (Bop @ Z)
-    g, U = np.linalg.eigh(0.5 * (G + G.conj().T))
-    keep = g > 1e-10 * g.max()
-    basis = Z @ (U[:, keep] / np.sqrt(g[keep]))
-    T = basis.conj().T @ (Aop @ basis)
-    t, Y = np.linalg.eigh(0.5 * (T + T.conj().T))
-    return t, basis @ Y
-
-
+# quaternionic post-processing
 def _qinner(a, b, weights):
     """Quaternionic inner products sum_i w_i conj(a_i) b_i of (..., n, 4) arrays."""
     return np.einsum("i,...ic->...c", weights, Q.mul(Q.conj(a), b))
@@ -398,8 +378,8 @@ def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
     nev = need + 2       # a margin, so that no cluster is cut at the boundary
     while need > 0:
         mu, X = eigenpairs(R, Lreg, min(nev, L.shape[0] // 2 - 1),
-                            f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
-                            prob.points)
+                           f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
+                           prob.points)
         # drop vectors whose face values vanish (A x ~ 0, e.g. the
         # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
         # there and their "eigenvalues" only reflect the regularisation
@@ -411,10 +391,16 @@ def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
             if kernel.shape[1]:          # keep the refinement off the kernel
                 BK = prob.N_lumped @ kernel
                 X = X - kernel @ np.linalg.solve(kernel.conj().T @ BK, BK.conj().T @ X)
+            # Rayleigh-Ritz on the J-closure of span(X): exact Kramers pairs
+            # whatever the accuracy of X (the dense solver's copies differ by
+            # up to 1e-5 on ill-conditioned pencils); on faces, with D itself,
+            # which undoes the squared condition number of D M^-1 D and
+            # restores the small eigenvalues
+            Z = np.concatenate([X, J(X)], axis=1)
             if method == "face":
-                lam, X = _rayleigh_ritz(prob.B, prob.M, X)
+                lam, X = rayleigh_ritz(prob.B, prob.M, Z)
             else:
-                mu, X = _rayleigh_ritz(R, Lreg, X)
+                mu, X = rayleigh_ritz(R, Lreg, Z)
                 lam = 1.0 / mu
             break
         nev += need + (~good).sum() // 2
@@ -464,7 +450,7 @@ def solve_spin(mesh, rho, operator="intrinsic", method="vertex", averaging="plai
     L = (prob.B.conj().T @ prob.B).tocsr()
     delta = 1e-8 * L.diagonal().real.sum() / prob.N.diagonal().real.sum()
     sig, X = eigenpairs(L, prob.N, 1, "the singular problem (Eq. 27)", prob.points,
-                         sigma=-delta, definite_shift=True, regulariser=prob.N_lumped)
+                        sigma=-delta, definite_shift=True, regulariser=prob.N_lumped)
     x = X[:, np.argmin(sig)][:, None]
     phi_x, phi_f = prob.quaternions(x)
     nrm = np.sqrt(np.sum(areas * np.sum(phi_f[0] ** 2, axis=-1)))

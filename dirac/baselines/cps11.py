@@ -162,7 +162,7 @@ def _spin_vertex_quaternions(mesh, rho):
     N = sp.diags(np.repeat(vertex_mass(mesh, "barycentric"), 2)).tocsc()
     delta = 1e-8 * L.diagonal().real.sum() / N.diagonal().real.sum()
     sig, X = eigenpairs(L, N, 1, "the CPS11 spin transformation (Sec. 5.3)",
-                         mesh.vertices, sigma=-delta, definite_shift=True)
+                        mesh.vertices, sigma=-delta, definite_shift=True)
     lam = canonicalize(Q.from_complex(X[:, np.argmin(sig)]), N.diagonal().real[::2])
     return lam / np.sqrt(np.mean(np.sum(lam ** 2, axis=1))), float(max(sig.min(), 0.0))
 

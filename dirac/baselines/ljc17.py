@@ -140,7 +140,7 @@ def relative_dirac_spectrum(mesh, k, tau=1.0, unit_area=True):
     N = sp.diags(np.repeat(a, 2)).tocsc()
     delta = 1e-8 * R.diagonal().real.sum() / N.diagonal().real.sum()
     t, X = eigenpairs(R, N, k, "the relative Dirac operator (LJC17)", m.vertices,
-                       sigma=-delta, definite_shift=True)
+                      sigma=-delta, definite_shift=True)
     order = np.argsort(t, kind="stable")
     values, _, vectors = quaternionic_basis(t[order], X[:, order], lambda v: v, a)
     return np.maximum(values, 0.0), canonicalize(vectors, a)
