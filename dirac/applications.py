@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from tqdm.auto import tqdm
 
-from .checks import check_int
+from .checks import check_int, check_mesh
 from . import quaternion as Q
 from .mesh import Mesh
 from .spectra import canonicalize, spectrum
@@ -26,14 +26,9 @@ __all__ = ["dirac_immersion", "fair", "Invariants", "invariants",
 
 # ----------------------------------------------------------------------
 # validation
-def _check_mesh(mesh, name="mesh"):
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"{name} must be a dirac.Mesh, got {type(mesh).__name__}")
-
-
 def _check_immersable(mesh):
     """Dirac immersions need a simply connected mesh (Sec. 5.3)."""
-    _check_mesh(mesh)
+    check_mesh(mesh)
     if mesh.n_components != 1:
         raise ValueError(
             f"the mesh has {mesh.n_components} connected components; a Dirac "
@@ -48,8 +43,8 @@ def _check_immersable(mesh):
 
 
 def _check_same_faces(mesh_a, mesh_b):
-    _check_mesh(mesh_a, "mesh_a")
-    _check_mesh(mesh_b, "mesh_b")
+    check_mesh(mesh_a, "mesh_a")
+    check_mesh(mesh_b, "mesh_b")
     if not (np.array_equal(mesh_a.face_sizes, mesh_b.face_sizes)
             and np.array_equal(mesh_a.corners, mesh_b.corners)):
         raise ValueError(f"mesh_a and mesh_b must have the same faces; got "
@@ -197,7 +192,7 @@ def invariants(phi, mesh):
     Invariants
         Arrays of shape ``phi.shape[:-1]``.
     """
-    _check_mesh(mesh)
+    check_mesh(mesh)
     phi = np.asarray(phi, dtype=float)
     if phi.ndim < 2 or phi.shape[-2:] != (mesh.n_faces, 4):
         raise ValueError(f"phi must have shape (..., {mesh.n_faces}, 4), got {phi.shape}")
@@ -306,7 +301,7 @@ def spectral_reconstruction(mesh, k, method="vertex", averaging="plain"):
     Mesh
         Same faces, centred, with the input's total area.
     """
-    _check_mesh(mesh)
+    check_mesh(mesh)
     k = check_int("k", k, 1)
     phi = spectrum(mesh, k, "intrinsic", method, averaging=averaging).phi
     units = np.eye(4)
@@ -338,7 +333,7 @@ def laplace_reconstruction(mesh, k):
         Same faces, projected positions (not rescaled).
     """
     from .baselines.laplace import laplace_spectrum, vertex_mass   # baselines import us
-    _check_mesh(mesh)
+    check_mesh(mesh)
     k = check_int("k", k, 1)
     if k >= mesh.n_vertices:
         raise ValueError(f"k must be smaller than the number of vertices "

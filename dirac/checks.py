@@ -1,9 +1,31 @@
-"""Validation of scalar arguments, shared by the modules: a clear ValueError
-before any numerics run."""
+"""Validation of arguments, shared by the modules: a clear TypeError or
+ValueError before any numerics run."""
 
 import numpy as np
 
-__all__ = ["check_int"]
+from .mesh import Mesh
+
+__all__ = ["check_choice", "check_int", "check_mesh"]
+
+
+def check_mesh(mesh, name="mesh", triangles_for=None):
+    """``mesh`` if it is a :class:`dirac.Mesh` (TypeError naming it otherwise);
+    with ``triangles_for``, the name of what needs them, also a triangle mesh
+    (ValueError otherwise)."""
+    if not isinstance(mesh, Mesh):
+        raise TypeError(f"{name} must be a dirac.Mesh, got {type(mesh).__name__}")
+    if triangles_for is not None and not mesh.is_triangle_mesh:
+        raise ValueError(f"{triangles_for} is defined on triangle meshes only; this mesh has "
+                         f"faces of sizes {sorted(set(mesh.face_sizes.tolist()))} "
+                         "(triangulate it, e.g. Mesh(mesh.vertices, mesh.triangles))")
+    return mesh
+
+
+def check_choice(name, value, choices):
+    """``value`` if it is one of ``choices``; otherwise a ValueError naming them."""
+    if value not in choices:
+        raise ValueError(f"{name} must be one of {choices}, got {value!r}")
+    return value
 
 
 def check_int(name, value, minimum=1, maximum=None):

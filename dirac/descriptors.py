@@ -13,7 +13,6 @@
 import numpy as np
 
 from .applications import invariants
-from .mesh import Mesh
 
 __all__ = ["kernel_signature", "wks", "dirac_signature"]
 
@@ -138,8 +137,6 @@ def dirac_signature(spectrum, mesh, n_energies=100, variance=6.0,
     -------
     (m, len(channels) * n_energies) float array, channel blocks in order.
     """
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"expected a dirac.Mesh, got {type(mesh).__name__}")
     inv = invariants(spectrum.phi, mesh)
     table = {"norm": inv.norm ** 2 * mesh.total_area, "cos": inv.cos_half_angle,
              "axis": inv.axis_normal}

@@ -30,7 +30,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.collections import PolyCollection
 from matplotlib.colors import Normalize, to_rgb
 
-from .mesh import Mesh
+from .checks import check_mesh
 
 __all__ = ["render", "render_row", "plot_spectra", "savefig"]
 
@@ -179,8 +179,7 @@ def render(mesh, values=None, ax=None, *, camera=DEFAULT_CAMERA, up="y",
         inf are rejected, not masked), vmin > vmax, or a malformed camera,
         up axis or light.
     """
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh must be a dirac.Mesh, got {type(mesh).__name__}")
+    check_mesh(mesh)
     basis = _camera_basis(camera, up)
     face_values = _face_values(mesh, values)
     if ax is None:

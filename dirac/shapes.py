@@ -28,7 +28,7 @@ import igl
 import numpy as np
 from scipy.spatial import ConvexHull, cKDTree
 
-from .checks import check_int
+from .checks import check_int, check_mesh
 from .mesh import Mesh
 
 __all__ = [
@@ -216,8 +216,7 @@ def invert(mesh, centre):
         Same number of vertices, faces with reversed corner order (polygons
         are allowed).
     """
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh must be a dirac.Mesh, got {type(mesh).__name__}")
+    check_mesh(mesh)
     c = np.asarray(centre, dtype=float)
     if c.shape != (3,) or not np.all(np.isfinite(c)):
         raise ValueError(f"centre must be a finite (3,) point, got {centre!r}")

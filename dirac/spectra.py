@@ -24,7 +24,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from . import quaternion as Q
-from .mesh import Mesh
+from .checks import check_choice, check_mesh
 from .eigensolver import ConvergenceError, J, eigenpairs, rayleigh_ritz
 from .operators import averaging_matrix, dirac_operator, mass_matrix
 
@@ -91,16 +91,6 @@ class SpinSolution:
 
 # ----------------------------------------------------------------------
 # validation
-def _check_mesh(mesh):
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"expected a dirac.Mesh, got {type(mesh).__name__}")
-
-
-def _check_choice(name, value, choices):
-    if value not in choices:
-        raise ValueError(f"{name} must be one of {choices}, got {value!r}")
-
-
 def _check_rho(mesh, rho):
     if rho is None:
         return None
@@ -244,9 +234,9 @@ class _Problem:
     the face method), with B = D~ A."""
 
     def __init__(self, mesh, operator, method, rho, averaging):
-        _check_mesh(mesh)
-        _check_choice("method", method, _METHODS)
-        _check_choice("averaging", averaging, _AVERAGING)
+        check_mesh(mesh)
+        check_choice("method", method, _METHODS)
+        check_choice("averaging", averaging, _AVERAGING)
         rho = _check_rho(mesh, rho)
         # operators advertising domain == "vertex" (e.g. the CPS11 baseline)
         # map vertex quaternions to faces: they are B = D A themselves

@@ -24,7 +24,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from tqdm.auto import tqdm
 
-from .checks import check_int
+from .checks import check_int, check_mesh
 from . import quaternion as Q
 from .curvature import mean_curvature_half_density
 from .mesh import Mesh
@@ -40,11 +40,6 @@ _SPIN_OPERATORS = ("intrinsic", "extrinsic")
 
 # ----------------------------------------------------------------------
 # validation
-def _check_mesh(mesh, name="mesh"):
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"{name} must be a dirac.Mesh, got {type(mesh).__name__}")
-
-
 def _check_operator(operator):
     if not isinstance(operator, str) or operator not in _SPIN_OPERATORS:
         raise ValueError(f"operator must be one of {_SPIN_OPERATORS} (a spin "
@@ -109,7 +104,7 @@ def spin_edge_vectors(mesh, phi, operator="intrinsic"):
         One vector per edge, rows and directions as in ``mesh.edges``
         (interior edges first), units of length times |phi|^2.
     """
-    _check_mesh(mesh)
+    check_mesh(mesh)
     _check_operator(operator)
     phi = _check_phi(mesh, phi)
     E = hyperedges(mesh)
@@ -167,7 +162,7 @@ def integrate_edges(mesh, edge_vectors):
         ``|G V - t| / |t|`` with G the incidence matrix: 0 when the edge
         vectors close up around every face of a simply connected mesh.
     """
-    _check_mesh(mesh)
+    check_mesh(mesh)
     t = np.asarray(edge_vectors, dtype=float)
     if t.shape != (mesh.edges.shape[0], 3):
         raise ValueError(f"edge_vectors must have shape ({mesh.edges.shape[0]}, 3), "
@@ -306,8 +301,8 @@ def transfer_curvature(source, target, operator="intrinsic", method="vertex",
         The transformed source, centred, with the source's total area.
         Compare it with ``target`` after :func:`dirac.applications.align`.
     """
-    _check_mesh(source, "source")
-    _check_mesh(target, "target")
+    check_mesh(source, "source")
+    check_mesh(target, "target")
     _check_same_faces(source, target)
     _check_operator(operator)
     rho = _transfer_rho(source, mean_curvature_half_density(target), operator)
@@ -358,8 +353,8 @@ def transfer_curvature_iterative(source, target, iterations=40, step=0.3,
         ``iterations + 1`` meshes: the source, then each iterate (centred,
         with the source's total area).
     """
-    _check_mesh(source, "source")
-    _check_mesh(target, "target")
+    check_mesh(source, "source")
+    check_mesh(target, "target")
     _check_same_faces(source, target)
     _check_operator(operator)
     iterations = check_int("iterations", iterations, 1)
@@ -415,7 +410,7 @@ def minimal_family(mesh, angles, phi=None):
         One member per angle, each centred and scaled to the input's total
         area (they are only defined up to a similarity).
     """
-    _check_mesh(mesh)
+    check_mesh(mesh)
     angles = np.atleast_1d(np.asarray(angles, dtype=float))
     if angles.ndim != 1 or not np.all(np.isfinite(angles)):
         raise ValueError(f"angles must be finite numbers, got {angles!r}")

@@ -1,4 +1,4 @@
-"""Helpers shared by the baselines: validation, libigl primitives, positions."""
+"""Helpers shared by the baselines: libigl primitives, positions."""
 
 import igl
 import numpy as np
@@ -9,17 +9,6 @@ from ..mesh import Mesh
 
 _MASS_TYPES = {"voronoi": igl.MASSMATRIX_TYPE_VORONOI,
                "barycentric": igl.MASSMATRIX_TYPE_BARYCENTRIC}
-
-
-def check_mesh(mesh, triangles=True, who="this baseline"):
-    """Raise TypeError/ValueError unless ``mesh`` is a (triangle) Mesh."""
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"expected a dirac.Mesh, got {type(mesh).__name__}")
-    if triangles and not mesh.is_triangle_mesh:
-        raise ValueError(f"{who} is defined on triangle meshes only; this mesh has "
-                         f"faces of sizes {sorted(set(mesh.face_sizes.tolist()))} "
-                         "(triangulate it, e.g. Mesh(mesh.vertices, mesh.triangles))")
-    return mesh
 
 
 def cotan_laplacian(mesh):

@@ -36,7 +36,8 @@ from ..curvature import mean_curvature
 from ..operators import quaternionic
 from ..eigensolver import eigenpairs
 from ..spectra import canonicalize, spectrum
-from ._common import (check_mesh, corner_opposite_edges,
+from ..checks import check_mesh
+from ._common import (corner_opposite_edges,
                       cotan_laplacian, normalized_like, positions_from_edges,
                       vertex_mass)
 
@@ -63,7 +64,7 @@ def cps11_dirac(mesh, form="real"):
     scipy.sparse.csr_matrix
         Units 1/length (pointwise). ``D @ 1 = 0`` for constant spinors.
     """
-    check_mesh(mesh, who="cps11_dirac")
+    check_mesh(mesh, triangles_for="cps11_dirac")
     e = corner_opposite_edges(mesh)
     A = mesh.face_areas[mesh.corner_faces]
     return quaternionic(mesh.corner_faces, mesh.corners,
@@ -113,7 +114,7 @@ def cps11_intrinsic(mesh, form="real"):
     -------
     scipy.sparse.csr_matrix, (4|F| x 4|V|) or (2|F| x 2|V|), units of length.
     """
-    check_mesh(mesh, who="cps11_intrinsic")
+    check_mesh(mesh, triangles_for="cps11_intrinsic")
     return _integrated(mesh, mean_curvature(mesh), form)
 
 
@@ -222,7 +223,7 @@ def cps11_spin_transform(mesh, rho=None, density=False, return_quaternions=False
     -------
     Mesh, or (Mesh, (n, 4) array, float)
     """
-    check_mesh(mesh, who="cps11_spin_transform")
+    check_mesh(mesh, triangles_for="cps11_spin_transform")
     rho = np.zeros(mesh.n_faces) if rho is None else cps11_rho(mesh, rho, density)
     lam, s = _spin_vertex_quaternions(mesh, rho)
     et = _transformed_edges(mesh, lam)
@@ -263,7 +264,7 @@ def baseline_spectrum(mesh, k, operator=cps11_intrinsic, rho=None):
     dirac.Spectrum
         ``method="vertex"``; phi are the face values A phi.
     """
-    check_mesh(mesh, triangles=False)
+    check_mesh(mesh)
     return spectrum(mesh, k, operator=operator, method="vertex", rho=rho)
 
 

@@ -27,8 +27,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from ..curvature import mean_curvature
-from ..checks import check_int
-from ._common import check_mesh
+from ..checks import check_int, check_mesh
 from .cps11 import cps11_spin_transform
 
 __all__ = ["cps13_project", "conformal_willmore_flow"]
@@ -88,7 +87,7 @@ def conformal_willmore_flow(mesh, tau=0.5, steps=3, progress=True):
         geometry (the big-step flow can blow up on hard shapes) the list
         stops there and a warning is issued.
     """
-    check_mesh(mesh, who="conformal_willmore_flow")
+    check_mesh(mesh, triangles_for="conformal_willmore_flow")
     steps = check_int("steps", steps)
     if not (isinstance(tau, (int, float, np.floating)) and np.isfinite(tau) and tau > 0):
         raise ValueError(f"tau must be a positive number, got {tau!r}")

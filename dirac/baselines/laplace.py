@@ -10,8 +10,8 @@ import scipy.linalg as sla_dense
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
-from ..checks import check_int
-from ._common import check_mesh, cotan_laplacian, vertex_mass
+from ..checks import check_int, check_mesh
+from ._common import cotan_laplacian, vertex_mass
 
 __all__ = ["laplace_spectrum"]
 
@@ -56,7 +56,7 @@ def laplace_spectrum(mesh, k, mass="voronoi"):
         vertex index on ties) is positive. Within a degenerate eigenspace
         the basis is whatever the solver returns.
     """
-    check_mesh(mesh, triangles=False)
+    check_mesh(mesh)
     n = mesh.n_vertices
     k = check_int("k", k, 1, n - 1)
     L = cotan_laplacian(mesh)

@@ -45,12 +45,11 @@ import scipy.sparse as sp
 
 from .. import quaternion as Q
 from ..descriptors import kernel_signature
-from ..mesh import Mesh
 from ..operators import quaternionic
 from ..eigensolver import eigenpairs
 from ..spectra import canonicalize, quaternionic_basis
-from ..checks import check_int
-from ._common import (check_mesh, cotan_laplacian, vertex_mass)
+from ..checks import check_int, check_mesh
+from ._common import (cotan_laplacian, vertex_mass)
 
 __all__ = ["relative_dirac", "relative_dirac_spectrum", "ljc17_signature"]
 
@@ -93,7 +92,7 @@ def relative_dirac(mesh, tau=1.0, form="real", unit_area=True):
         Positive semi-definite, vertex-based; its mass matrix is the
         barycentric vertex area of the (scaled) mesh.
     """
-    check_mesh(mesh, who="relative_dirac")
+    check_mesh(mesh, triangles_for="relative_dirac")
     tau = _check_tau(tau)
     m = _scaled(mesh, unit_area)
     N = m.vertex_normals
@@ -132,7 +131,7 @@ def relative_dirac_spectrum(mesh, k, tau=1.0, unit_area=True):
         canonicalised as in LJC17 Sec. 4.3 (:func:`dirac.canonicalize`
         with the vertex areas).
     """
-    check_mesh(mesh, who="relative_dirac_spectrum")
+    check_mesh(mesh, triangles_for="relative_dirac_spectrum")
     k = check_int("k", k, 1, mesh.n_vertices // 2)
     m = _scaled(mesh, unit_area)
     R = relative_dirac(m, tau, form="complex", unit_area=False).tocsc()
@@ -177,8 +176,6 @@ def ljc17_signature(mesh, n_eigs=50, n_energies=100, tau=0.5, variance=6.0,
     -------
     (n_vertices, n_energies) float array
     """
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"expected a dirac.Mesh, got {type(mesh).__name__}")
     values, psi = relative_dirac_spectrum(mesh, n_eigs, tau, unit_area)
     features = np.sum(psi, axis=-1).T ** 2
     return kernel_signature(values, features, n_energies, variance)
