@@ -136,12 +136,12 @@ def _incidence(mesh):
                          shape=(a.size, mesh.n_vertices))
 
 
-def integrate_edges(mesh, edge_vectors):
+def integrate_edges(mesh, edge_vectors, weights=None):
     """Vertex positions whose edges best fit the given edge vectors.
 
     Solves ``v_b - v_a = t_ab`` over all edges (a, b) of ``mesh.edges`` in
-    the least-squares sense, through the normal equations (the graph
-    Laplacian) with one vertex of each connected component held fixed,
+    the (weighted) least-squares sense, through the normal equations (the
+    graph Laplacian) with one vertex of each connected component held fixed,
     factorised once (sparse LU without pivoting, COLAMD ordering: about a
     second for 80k faces) for the three coordinates. Each component is
     then translated so that its vertex centroid is the input component's.
@@ -153,6 +153,12 @@ def integrate_edges(mesh, edge_vectors):
     edge_vectors : (E + B, 3) array_like
         Target vector of each edge, as directed in ``mesh.edges``
         (e.g. :func:`spin_edge_vectors`).
+    weights : (E + B,) array_like, optional
+        Least-squares weight of each edge, default 1; e.g. the cotangent
+        weights of CPS11 Sec. 5.6. The weighted graph Laplacian must be
+        positive definite once a vertex per component is fixed (true for
+        positive weights, and for cotangent weights, whose matrix is the
+        cotangent Laplacian).
 
     Returns
     -------
@@ -169,17 +175,21 @@ def integrate_edges(mesh, edge_vectors):
                          f"one row per edge of mesh.edges, got {t.shape}")
     if not np.all(np.isfinite(t)):
         raise ValueError("edge_vectors has non-finite values")
+    w = np.ones(t.shape[0]) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != (t.shape[0],) or not np.all(np.isfinite(w)):
+        raise ValueError(f"weights must be finite, one per edge, shape ({t.shape[0]},), "
+                         f"got {w.shape}")
     G = _incidence(mesh)
-    component = np.empty(mesh.n_vertices, dtype=np.int64)
-    component[mesh.corners] = mesh.face_components[mesh.corner_faces]
+    GtW = G.T @ sp.diags(w)
+    component = mesh.vertex_components
     fixed = np.unique(component, return_index=True)[1]
     free = np.setdiff1d(np.arange(mesh.n_vertices), fixed)
     V = np.zeros((mesh.n_vertices, 3))
     if free.size:
-        L = (G.T @ G).tocsc()[free][:, free].tocsc()
+        L = (GtW @ G).tocsc()[free][:, free].tocsc()
         lu = sla.splu(L, permc_spec="COLAMD", diag_pivot_thresh=0.0,
                       options=dict(SymmetricMode=True))
-        V[free] = lu.solve(np.ascontiguousarray((G.T @ t)[free]))
+        V[free] = lu.solve(np.ascontiguousarray((GtW @ t)[free]))
     residual = np.linalg.norm(G @ V - t) / max(np.linalg.norm(t), 1e-300)
     count = np.bincount(component)[:, None]
     shift = np.zeros((count.size, 3))

@@ -152,6 +152,23 @@ def test_integrate_edges_is_a_least_squares_fit():
     assert 0 < residual < 0.1
 
 
+def test_integrate_edges_weighted_normal_equations():
+    """With weights w the weighted normal equations hold: G^T W (G V - t) = 0,
+    and they differ from the unweighted fit."""
+    m = ellipsoid(1)
+    e = m.edges
+    rng = np.random.default_rng(2)
+    t = m.vertices[e[:, 1]] - m.vertices[e[:, 0]] + 0.01 * rng.normal(size=(e.shape[0], 3))
+    w = rng.uniform(0.5, 2.0, e.shape[0])
+    V, _ = integrate_edges(m, t, w)
+    r = w[:, None] * (V[e[:, 1]] - V[e[:, 0]] - t)
+    grad = np.zeros_like(V)
+    np.add.at(grad, e[:, 1], r)
+    np.add.at(grad, e[:, 0], -r)
+    assert np.abs(grad).max() < 1e-12
+    assert np.abs(V - integrate_edges(m, t)[0]).max() > 1e-4
+
+
 # ----------------------------------------------------------------------
 # validation
 def test_validation():
@@ -173,6 +190,8 @@ def test_validation():
         spin_transform(m.vertices, phi)
     with pytest.raises(ValueError, match=r"\(120, 3\)"):
         integrate_edges(m, np.zeros((119, 3)))
+    with pytest.raises(ValueError, match=r"weights.*\(120,\)"):
+        integrate_edges(m, np.zeros((120, 3)), np.ones(119))
 
 
 def test_degenerate_result_is_reported():

@@ -1,9 +1,7 @@
-"""Helpers shared by the baselines: libigl primitives, positions."""
+"""Helpers shared by the baselines: libigl primitives, normalisation."""
 
 import igl
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as sla
 
 from ..mesh import Mesh
 
@@ -34,34 +32,6 @@ def corner_opposite_edges(mesh):
     n2 = n1[n1]
     V = mesh.vertices
     return V[mesh.corners[n2]] - V[mesh.corners[n1]]
-
-
-def positions_from_edges(mesh, new_edges, weights):
-    """Vertex positions whose edges best match ``new_edges`` (weighted least
-    squares, one vertex per component fixed at 0, i.e. the Poisson problem).
-
-    Parameters
-    ----------
-    new_edges : (E, 3) array, one per row of ``mesh.edges`` (v_b - v_a).
-    weights : (E,) array, the least-squares weight of each edge; the normal
-        matrix must be positive definite once a vertex per component is fixed
-        (true for cotangent weights, whose matrix is the cotan Laplacian).
-    """
-    a, b = mesh.edges.T
-    n = mesh.n_vertices
-    L = sp.coo_matrix((np.concatenate([weights, weights, -weights, -weights]),
-                       (np.concatenate([a, b, a, b]), np.concatenate([a, b, b, a]))),
-                      shape=(n, n)).tocsc()
-    rhs = np.zeros((n, 3))
-    np.add.at(rhs, b, weights[:, None] * new_edges)
-    np.add.at(rhs, a, -weights[:, None] * new_edges)
-    labels = mesh.vertex_components
-    pinned = np.unique(labels, return_index=True)[1]
-    free = np.setdiff1d(np.arange(n), pinned)
-    X = np.zeros((n, 3))
-    if free.size:
-        X[free] = sla.splu(L[free][:, free].tocsc()).solve(rhs[free])
-    return X
 
 
 def normalized_like(X, mesh):

@@ -36,10 +36,9 @@ from ..curvature import mean_curvature
 from ..operators import quaternionic
 from ..eigensolver import eigenpairs
 from ..spectra import canonicalize, spectrum
+from ..spin import integrate_edges
 from ..checks import check_mesh
-from ._common import (corner_opposite_edges,
-                      cotan_laplacian, normalized_like, positions_from_edges,
-                      vertex_mass)
+from ._common import corner_opposite_edges, cotan_laplacian, normalized_like, vertex_mass
 
 __all__ = ["cps11_dirac", "cps11_intrinsic", "cps11_spin_transform",
            "cps11_rho", "baseline_spectrum"]
@@ -230,7 +229,7 @@ def cps11_spin_transform(mesh, rho=None, density=False, return_quaternions=False
     a, b = mesh.edges.T
     C = cotan_laplacian(mesh)
     w = -np.asarray(C[a, b]).ravel()
-    X = positions_from_edges(mesh, et, w)
+    X, _ = integrate_edges(mesh, et, w)
     out = normalized_like(X, mesh)
     return (out, lam, s) if return_quaternions else out
 
