@@ -10,7 +10,7 @@ exactly two faces i, j. Seen from face i, the edge vector is
 face i's boundary loop; then e_ji = -e_ij.
 """
 
-from functools import cached_property
+from functools import cached_property, wraps
 
 import numpy as np
 import scipy.sparse as sp
@@ -22,11 +22,11 @@ _MAX_LISTED = 5
 
 def _read_only(method):
     """A cached property whose array is returned read-only (a Mesh is immutable)."""
+    @wraps(method)
     def compute(self):
         out = method(self)
         out.setflags(write=False)
         return out
-    compute.__doc__, compute.__name__ = method.__doc__, method.__name__
     return cached_property(compute)
 
 
@@ -269,7 +269,7 @@ class Mesh:
         """(C,) int array: the next corner along the same face's loop."""
         return self._corner_next
 
-    @cached_property
+    @_read_only
     def triangles(self):
         """(T, 3) int array: fan triangulation of the faces (the faces themselves
         for a triangle mesh), for libigl routines that need triangles."""

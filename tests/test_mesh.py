@@ -354,7 +354,8 @@ def test_properties_are_read_only():
     for a in (m.vertices, m.vector_areas, m.face_areas, m.face_normals, m.face_centroids,
               m.vertex_normals, m.dual_faces, m.dual_edge_vertices, m.dual_edge_vectors,
               m.edge_lengths, m.bending_angles, m.edges, m.face_components,
-              m.vertex_components):
+              m.vertex_components, m.triangles,
+              shapes.uv_sphere(4, 8, quads=True).triangles):
         with pytest.raises(ValueError):
             a[0] = 0
 
