@@ -17,6 +17,7 @@ endif
 # Sparse solves on 2 cores: threaded BLAS only oversubscribes them.
 export OMP_NUM_THREADS ?= 1
 export OPENBLAS_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
 
 .PHONY: venv data test figures benchmark clean
 

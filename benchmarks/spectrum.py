@@ -66,8 +66,9 @@ def _run(route, name, k, queue):
 
 def measure(route, name, k):
     """(faces, seconds, peak MiB) of one route on one mesh, in a fresh process."""
-    queue = mp.get_context("spawn").Queue()
-    proc = mp.get_context("spawn").Process(target=_run, args=(route, name, k, queue))
+    context = mp.get_context("spawn")
+    queue = context.Queue()
+    proc = context.Process(target=_run, args=(route, name, k, queue))
     proc.start()
     proc.join()
     if proc.exitcode != 0:

@@ -21,6 +21,6 @@ from .spectra import (ConvergenceError, IllPosedWarning, Spectrum, SpinSolution,
                       canonicalize, solve_spin, spectrum)
 from .spin import (integrate_edges, minimal_family, paint_curvature, spin_edge_vectors,
                    spin_transform, transfer_curvature, transfer_curvature_iterative)
-from . import baselines, descriptors  # noqa: E402  (they use the names above)
+from . import baselines, descriptors
 
 __version__ = "0.1.0"

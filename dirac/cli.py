@@ -77,7 +77,7 @@ def evaluate_expression(text, x, y, z):
     names = {"x": np.asarray(x, float), "y": np.asarray(y, float), "z": np.asarray(z, float)}
     allowed = "numbers, x, y, z, pi, e, + - * / ** %, and " + ", ".join(sorted(_FUNCTIONS))
 
-    def bad(node, what):
+    def bad(what):
         return ValueError(f"{what} is not allowed in the expression {text!r} "
                           f"(allowed: {allowed})")
 
@@ -86,14 +86,14 @@ def evaluate_expression(text, x, y, z):
             return walk(node.body)
         if isinstance(node, ast.Constant):
             if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
-                raise bad(node, f"the constant {node.value!r}")
+                raise bad(f"the constant {node.value!r}")
             return np.float64(node.value)
         if isinstance(node, ast.Name):
             if node.id in names:
                 return names[node.id]
             if node.id in _CONSTANTS:
                 return np.float64(_CONSTANTS[node.id])
-            raise bad(node, f"the name {node.id!r}")
+            raise bad(f"the name {node.id!r}")
         if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
             return _BINARY[type(node.op)](walk(node.left), walk(node.right))
         if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
@@ -101,16 +101,16 @@ def evaluate_expression(text, x, y, z):
         if isinstance(node, ast.Call):
             if not isinstance(node.func, ast.Name) or node.func.id not in _FUNCTIONS:
                 name = node.func.id if isinstance(node.func, ast.Name) else ast.unparse(node.func)
-                raise bad(node, f"calling {name!r}")
+                raise bad(f"calling {name!r}")
             if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
-                raise bad(node, "keyword or starred arguments")
+                raise bad("keyword or starred arguments")
             func = _FUNCTIONS[node.func.id]
             try:
                 return func(*[walk(a) for a in node.args])
             except TypeError:
                 raise ValueError(f"wrong number of arguments to {node.func.id} in "
                                  f"{text!r}") from None
-        raise bad(node, f"{type(node).__name__} ({ast.unparse(node)!r})")
+        raise bad(f"{type(node).__name__} ({ast.unparse(node)!r})")
 
     with np.errstate(all="ignore"):
         value = walk(tree)
@@ -252,8 +252,7 @@ def write_mesh(path, mesh):
     if path.suffix.lower() != ".obj":
         raise ValueError(f"cannot write the polygon mesh to {path}: use a .obj file")
     lines = [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in mesh.vertices]
-    faces = mesh.faces if isinstance(mesh.faces, list) else list(mesh.faces)
-    lines += ["f " + " ".join(str(int(i) + 1) for i in f) for f in faces]
+    lines += ["f " + " ".join(str(int(i) + 1) for i in f) for f in mesh.faces]
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -339,6 +338,7 @@ def _cmd_info(args):
 
 
 def _cmd_spectrum(args):
+    from . import quaternion as Q
     from .spectra import spectrum
 
     with _Steps(["loading mesh", "solving eigenproblem", "writing output"],
@@ -350,7 +350,7 @@ def _cmd_spectrum(args):
         s = spectrum(mesh, args.k, operator=args.operator, method=method,
                      averaging=args.averaging)
         steps.step(2)
-        magnitude = np.sqrt(np.sum(s.phi ** 2, axis=-1))           # (k, m)
+        magnitude = Q.norm(s.phi)                                  # (k, m)
         if args.csv:
             path = Path(args.csv)
             header = "index,eigenvalue"

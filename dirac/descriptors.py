@@ -13,6 +13,7 @@
 import numpy as np
 
 from .applications import invariants
+from .checks import check_int
 
 __all__ = ["kernel_signature", "wks", "dirac_signature"]
 
@@ -60,9 +61,7 @@ def kernel_signature(values, features, n_energies=100, variance=6.0):
     features = np.asarray(features, dtype=float)
     if features.ndim != 2 or features.shape[1] != values.size:
         raise ValueError(f"features must have shape (n, {values.size}), got {features.shape}")
-    if isinstance(n_energies, bool) or not isinstance(n_energies, (int, np.integer)) \
-            or n_energies < 2:
-        raise ValueError(f"n_energies must be an integer >= 2, got {n_energies!r}")
+    n_energies = check_int("n_energies", n_energies, 2)
     if not variance > 0:
         raise ValueError(f"variance must be positive, got {variance!r}")
     lam = np.abs(values)

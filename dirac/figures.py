@@ -23,6 +23,8 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
+from .report import figures_dir
+
 __all__ = ["EXPECTED", "notebooks", "run_notebook", "write_report", "main"]
 
 REPO = Path(__file__).resolve().parents[1]
@@ -98,8 +100,7 @@ def write_report(figures):
     from .report import Report
 
     runtimes = _read_runtimes(figures)
-    found = {_key(p.stem): p for p in sorted(figures.glob("*.json"))
-             if p.name != "runtimes.json"}
+    found = {_key(p.stem): p for p in sorted(figures.glob("*.json"))}
     summary = ["| figure | status | reason | run time |", "|---|---|---|---|"]
     sections = []
     for key in EXPECTED:
@@ -112,7 +113,7 @@ def write_report(figures):
             summary.append(f"| {key} | unreadable | {found[key].name} is not a report | |")
             continue
         failing = [r.quantity for r in report.rows if r.holds is False]
-        reason = "; ".join(failing) if failing else ""
+        reason = "; ".join(failing)
         run = runtimes.get(found[key].stem)
         seconds = "" if run is None else f"{run['seconds']:.0f} s" + ("" if run["ok"] else ", failed")
         anchor = found[key].stem
@@ -156,12 +157,11 @@ def main(argv=None):
         print("no notebooks yet in notebooks/: nothing to run")
         return 0
 
-    figures = Path(os.environ.get("DIRAC_FIGURES_DIR") or REPO / "figures")
-    figures.mkdir(parents=True, exist_ok=True)
+    figures = figures_dir(REPO / "figures")
     env = {k: v for k, v in os.environ.items() if k != "DIRAC_FAST"}
     env["DIRAC_FIGURES_DIR"] = str(figures)
     # one BLAS thread: sparse solves on 2 cores only oversubscribe with more
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         env.setdefault(var, "1")
     if args.fast:
         env["DIRAC_FAST"] = "1"

@@ -33,6 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .checks import check_int
+
 __all__ = ["Row", "Report", "fast", "figures_dir", "weighted_correlation"]
 
 DIGITS = 6
@@ -144,9 +146,7 @@ class Report:
         self.figure = figure
         self.title = title
         self.parameters = dict(parameters or {})
-        if not isinstance(digits, numbers.Integral) or not 1 <= digits <= 17:
-            raise ValueError(f"digits must be an integer in [1, 17], got {digits!r}")
-        self.digits = int(digits)
+        self.digits = check_int("digits", digits, 1, 17)
         self.rows = []
         self.saved_fast = None          # the "fast" flag of a loaded file
 

@@ -124,8 +124,8 @@ def _poisson_disk(P, radius):
     every point is kept unless an earlier kept point lies within radius.
 
     Vectorised random sequential adsorption in rounds: a live candidate is
-    accepted when no earlier live candidate is within radius; its live
-    neighbours are then discarded. Equals the sequential result.
+    accepted when no earlier live candidate is within radius; its (later)
+    live neighbours are then discarded. Equals the sequential result.
     """
     i, j = cKDTree(P).query_pairs(radius, output_type="ndarray").T   # i < j
     alive = np.ones(len(P), dtype=bool)
@@ -136,8 +136,7 @@ def _poisson_disk(P, radius):
         blocked[j[live]] = True                      # an earlier live neighbour
         new = alive & ~blocked
         near = np.zeros(len(P), dtype=bool)
-        near[j[live & new[i]]] = True
-        near[i[live & new[j]]] = True
+        near[j[live & new[i]]] = True                # later live neighbours of new points
         keep |= new
         alive &= ~(new | near)
     return np.flatnonzero(keep)
