@@ -13,7 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from tqdm.auto import tqdm
 
-from .checks import check_int, check_mesh
+from .checks import check_int, check_mesh, check_same_faces
 from . import quaternion as Q
 from .mesh import Mesh
 from .spectra import canonicalize, spectrum
@@ -40,15 +40,6 @@ def _check_immersable(mesh):
             f"{mesh.n_boundary_loops} boundary loops): the spin transformation of "
             "a Dirac eigenfunction then only immerses its universal cover and "
             "does not close up; Dirac immersions need a closed genus-0 mesh or a disk")
-
-
-def _check_same_faces(mesh_a, mesh_b):
-    check_mesh(mesh_a, "mesh_a")
-    check_mesh(mesh_b, "mesh_b")
-    if not (np.array_equal(mesh_a.face_sizes, mesh_b.face_sizes)
-            and np.array_equal(mesh_a.corners, mesh_b.corners)):
-        raise ValueError(f"mesh_a and mesh_b must have the same faces; got "
-                         f"{mesh_a!r} and {mesh_b!r}")
 
 
 # ----------------------------------------------------------------------
@@ -247,7 +238,7 @@ def quasi_conformal_error(mesh_a, mesh_b):
     -------
     (m,) float array, >= 1 (dimensionless).
     """
-    _check_same_faces(mesh_a, mesh_b)
+    check_same_faces(mesh_a, mesh_b)
     p, q = _face_coordinates(mesh_a), _face_coordinates(mesh_b)
     f = mesh_a.corner_faces
     qp = np.zeros((mesh_a.n_faces, 2, 2))

@@ -5,7 +5,7 @@ import numpy as np
 
 from .mesh import Mesh
 
-__all__ = ["check_choice", "check_int", "check_mesh"]
+__all__ = ["check_choice", "check_int", "check_mesh", "check_same_faces"]
 
 
 def check_mesh(mesh, name="mesh", triangles_for=None):
@@ -19,6 +19,18 @@ def check_mesh(mesh, name="mesh", triangles_for=None):
                          f"faces of sizes {sorted(set(mesh.face_sizes.tolist()))} "
                          "(triangulate it, e.g. Mesh(mesh.vertices, mesh.triangles))")
     return mesh
+
+
+def check_same_faces(mesh_a, mesh_b, names=("mesh_a", "mesh_b")):
+    """Both meshes (:func:`check_mesh`), if they have the same faces (the same
+    vertex loops in the same order); otherwise a ValueError naming them."""
+    check_mesh(mesh_a, names[0])
+    check_mesh(mesh_b, names[1])
+    if not (np.array_equal(mesh_a.face_sizes, mesh_b.face_sizes)
+            and np.array_equal(mesh_a.corners, mesh_b.corners)):
+        raise ValueError(f"{names[0]} and {names[1]} must have the same faces (same vertex "
+                         f"loops in the same order); got {mesh_a!r} and {mesh_b!r}")
+    return mesh_a, mesh_b
 
 
 def check_choice(name, value, choices):

@@ -9,6 +9,8 @@ correlating with eigenfunctions (Fig. 1).
 import igl
 import numpy as np
 
+from .mesh import signed_bending_angles
+
 __all__ = ["edge_mean_curvature", "mean_curvature", "net_mean_curvature",
            "mean_curvature_half_density", "willmore_energy",
            "gaussian_curvature_density"]
@@ -28,7 +30,17 @@ def edge_mean_curvature(mesh):
     -------
     (E,) float array, units of length, ordered as ``mesh.dual_faces``.
     """
-    return 0.5 * mesh.edge_lengths * np.tan(0.5 * mesh.bending_angles)
+    return _edge_h(mesh.edge_lengths, mesh.bending_angles)
+
+
+def _edge_h(lengths, theta):
+    """H_ij = 1/2 |e_ij| tan(theta_ij / 2) of edges of these lengths and angles."""
+    return 0.5 * lengths * np.tan(0.5 * theta)
+
+
+def _face_sums(mesh, Hij):
+    """H_i = sum_j H_ij over the interior edges of each face (Eq. 9)."""
+    return np.bincount(mesh.dual_faces.ravel(), np.repeat(Hij, 2), minlength=mesh.n_faces)
 
 
 def mean_curvature(mesh):
@@ -40,9 +52,7 @@ def mean_curvature(mesh):
     -------
     (m,) float array, units of length.
     """
-    Hij = edge_mean_curvature(mesh)
-    return np.bincount(mesh.dual_faces.ravel(), np.repeat(Hij, 2),
-                       minlength=mesh.n_faces)
+    return _face_sums(mesh, edge_mean_curvature(mesh))
 
 
 def net_mean_curvature(mesh, vertices, normals):
@@ -64,14 +74,12 @@ def net_mean_curvature(mesh, vertices, normals):
     -------
     (m,) float array, units of length.
     """
-    from .mesh import signed_bending_angles
     i, j = mesh.dual_faces.T
     a, b = mesh.dual_edge_vertices.T
     e = np.asarray(vertices)[b] - np.asarray(vertices)[a]
     normals = np.asarray(normals)
     theta = signed_bending_angles(e, normals[i], normals[j])
-    Hij = 0.5 * np.linalg.norm(e, axis=1) * np.tan(0.5 * theta)
-    return np.bincount(mesh.dual_faces.ravel(), np.repeat(Hij, 2), minlength=mesh.n_faces)
+    return _face_sums(mesh, _edge_h(np.linalg.norm(e, axis=1), theta))
 
 
 def mean_curvature_half_density(mesh):

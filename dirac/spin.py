@@ -24,7 +24,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from tqdm.auto import tqdm
 
-from .checks import check_int, check_mesh
+from .checks import check_int, check_mesh, check_same_faces
 from . import quaternion as Q
 from .curvature import mean_curvature_half_density
 from .mesh import Mesh
@@ -63,14 +63,6 @@ def _check_phi(mesh, phi):
         raise ValueError(f"phi vanishes on {zero.size} faces (e.g. {zero[:5].tolist()}); "
                          "a spin transformation would collapse them")
     return phi
-
-
-def _check_same_faces(source, target):
-    if not (np.array_equal(source.face_sizes, target.face_sizes)
-            and np.array_equal(source.corners, target.corners)):
-        raise ValueError("source and target must have the same faces (same "
-                         "vertex loops in the same order); got "
-                         f"{source!r} and {target!r}")
 
 
 # ----------------------------------------------------------------------
@@ -311,9 +303,7 @@ def transfer_curvature(source, target, operator="intrinsic", method="vertex",
         The transformed source, centred, with the source's total area.
         Compare it with ``target`` after :func:`dirac.applications.align`.
     """
-    check_mesh(source, "source")
-    check_mesh(target, "target")
-    _check_same_faces(source, target)
+    check_same_faces(source, target, ("source", "target"))
     _check_operator(operator)
     rho = _transfer_rho(source, mean_curvature_half_density(target), operator)
     return paint_curvature(source, rho, operator, method, averaging)
@@ -363,9 +353,7 @@ def transfer_curvature_iterative(source, target, iterations=40, step=0.3,
         ``iterations + 1`` meshes: the source, then each iterate (centred,
         with the source's total area).
     """
-    check_mesh(source, "source")
-    check_mesh(target, "target")
-    _check_same_faces(source, target)
+    check_same_faces(source, target, ("source", "target"))
     _check_operator(operator)
     iterations = check_int("iterations", iterations, 1)
     if not (isinstance(step, (int, float, np.floating)) and 0 < step <= 1):
