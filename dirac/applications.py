@@ -117,7 +117,7 @@ def fair(mesh, iterations, progress=True, method="vertex", averaging="plain"):
     Parameters
     ----------
     mesh : Mesh
-        Simply connected (checked once).
+        Simply connected.
     iterations : int, >= 1
     progress : bool
         Show a tqdm progress bar.
@@ -134,8 +134,7 @@ def fair(mesh, iterations, progress=True, method="vertex", averaging="plain"):
     _check_immersable(mesh)
     meshes = [mesh]
     for _ in tqdm(range(iterations), desc="fast fairing", disable=not progress):
-        phi = _positive_eigenfunction(meshes[-1], 1, method, averaging)
-        meshes.append(spin_transform(meshes[-1], phi, "intrinsic"))
+        meshes.append(dirac_immersion(meshes[-1], 1, method, averaging))
     return meshes
 
 

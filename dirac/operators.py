@@ -34,12 +34,15 @@ def quaternionic(rows, cols, values, shape, form):
     return build(rows, cols, values, shape)
 
 
-def hyperedges(mesh):
+def hyperedges(mesh, intrinsic=False):
     """Hyperedges ``E_ij = |e_ij| tan(theta_ij / 2) + e_ij`` (Eq. 12).
 
     Parameters
     ----------
     mesh : Mesh
+    intrinsic : bool
+        Return ``cos(theta_ij / 2) E_ij`` instead, the hyperedges of the
+        intrinsic operator (Eq. 19), which depend on the metric only.
 
     Returns
     -------
@@ -49,7 +52,8 @@ def hyperedges(mesh):
         the real part is twice the edge mean curvature H_ij.
     """
     real = mesh.edge_lengths * np.tan(0.5 * mesh.bending_angles)
-    return Q.from_vector(mesh.dual_edge_vectors, real)
+    E = Q.from_vector(mesh.dual_edge_vectors, real)
+    return np.cos(0.5 * mesh.bending_angles)[:, None] * E if intrinsic else E
 
 
 def _off_diagonal(mesh, Eij):
@@ -104,8 +108,7 @@ def intrinsic_dirac(mesh, form="real"):
     -------
     scipy.sparse.csr_matrix, units of length.
     """
-    Eij = np.cos(0.5 * mesh.bending_angles)[:, None] * hyperedges(mesh)
-    r, c, v = _off_diagonal(mesh, Eij)
+    r, c, v = _off_diagonal(mesh, hyperedges(mesh, intrinsic=True))
     return quaternionic(r, c, v, (mesh.n_faces,) * 2, form)
 
 

@@ -99,9 +99,7 @@ def spin_edge_vectors(mesh, phi, operator="intrinsic"):
     check_mesh(mesh)
     _check_operator(operator)
     phi = _check_phi(mesh, phi)
-    E = hyperedges(mesh)
-    if operator == "intrinsic":
-        E = np.cos(0.5 * mesh.bending_angles)[:, None] * E
+    E = hyperedges(mesh, intrinsic=operator == "intrinsic")
     i, j = mesh.dual_faces.T
     interior = Q.vector_part(Q.mul(Q.mul(Q.conj(phi[i]), E), phi[j]))
     f = mesh.boundary_edge_faces
