@@ -5,7 +5,6 @@ import pytest
 import scipy.linalg
 import scipy.sparse as sp
 from scipy.spatial import ConvexHull
-from scipy.spatial.transform import Rotation
 
 import dirac
 from dirac import baselines as bl
@@ -13,6 +12,7 @@ from dirac import quaternion as Q
 from dirac import shapes
 from dirac.baselines._common import vertex_mass
 from dirac.operators import averaging_matrix, intrinsic_dirac
+from helpers import rigid
 
 
 # ----------------------------------------------------------------------
@@ -39,12 +39,6 @@ def hull_mesh(P):
     inward = np.sum(nrm * hull.equations[:, :3], axis=1) < 0
     F[inward] = F[inward, ::-1]
     return dirac.Mesh(P, F)
-
-
-def rigid(mesh, seed=0):
-    R = Rotation.from_euler("xyz", [0.3, 1.1, -0.7] if seed == 0 else
-                            np.random.default_rng(seed).uniform(-3, 3, 3)).as_matrix()
-    return mesh.with_vertices(mesh.vertices @ R.T + [0.3, -1.0, 2.0])
 
 
 # ----------------------------------------------------------------------

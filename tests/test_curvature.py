@@ -6,11 +6,7 @@ import pytest
 from dirac import curvature as C
 from dirac import shapes
 from dirac.mesh import Mesh
-
-
-def random_rotation(rng):
-    R, _ = np.linalg.qr(rng.standard_normal((3, 3)))
-    return R * np.sign(np.linalg.det(R))
+from helpers import random_rotation
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation
 
 import dirac
 from dirac import baselines as bl
@@ -10,11 +9,7 @@ from dirac import descriptors as ds
 from dirac import shapes
 from dirac.applications import invariants
 from dirac.baselines._common import vertex_mass
-
-
-def rigid(mesh):
-    R = Rotation.from_euler("xyz", [0.3, 1.1, -0.7]).as_matrix()
-    return mesh.with_vertices(mesh.vertices @ R.T + [0.3, -1.0, 2.0])
+from helpers import rigid
 
 
 @pytest.fixture(scope="module")

@@ -8,6 +8,7 @@ import pytest
 
 from dirac import load_mesh, shapes
 from dirac.mesh import Mesh
+from helpers import random_rotation
 
 
 def octahedron():
@@ -262,8 +263,7 @@ def test_bending_angle_of_a_hinge(beta):
 def test_bending_angles_invariant_under_rigid_motion():
     rng = np.random.default_rng(1)
     m = shapes.noisy_sphere(2, 0.1, seed=3)
-    R, _ = np.linalg.qr(rng.standard_normal((3, 3)))
-    R *= np.sign(np.linalg.det(R))
+    R = random_rotation(rng)
     moved = m.with_vertices(m.vertices @ R.T + [1.0, -2.0, 0.5])
     assert np.allclose(moved.bending_angles, m.bending_angles, atol=1e-12)
     # a reflection reverses the orientation, hence the sign
@@ -285,8 +285,7 @@ def test_polygon_area_and_normal():
     """A planar regular hexagon in a tilted plane: area 3 sqrt(3)/2, normal the plane's."""
     t = np.arange(6) * np.pi / 3
     P = np.stack([np.cos(t), np.sin(t), np.zeros(6)], axis=1)
-    R, _ = np.linalg.qr(np.random.default_rng(0).standard_normal((3, 3)))
-    R *= np.sign(np.linalg.det(R))
+    R = random_rotation(np.random.default_rng(0))
     m = Mesh(P @ R.T, [list(range(6))])
     assert np.isclose(m.face_areas[0], 1.5 * np.sqrt(3))
     assert np.allclose(m.face_normals[0], R[:, 2])

@@ -51,10 +51,6 @@ def normalised_spectrum(mesh, D):
     return np.linalg.eigvalsh(s[:, None] * D.toarray() * s[None, :])
 
 
-def offdiag_norm(D):
-    return np.max(np.abs(D.toarray())) if D.nnz else 0.0
-
-
 # meshes built once per module, all small
 @pytest.fixture(scope="module")
 def meshes():

@@ -6,7 +6,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import igl  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
@@ -28,11 +27,7 @@ def _close_figures():
 def bumpy():
     """A closed, outward, star-shaped mesh of 320 triangles without symmetries,
     so that no two faces share a screen-space centroid."""
-    V, F = igl.icosahedron()
-    V, F = igl.loop(V, F, 2)
-    rng = np.random.default_rng(0)
-    V = V / np.linalg.norm(V, axis=1, keepdims=True)
-    return Mesh(V * rng.uniform(0.95, 1.05, (len(V), 1)), F)
+    return shapes.noisy_sphere(2, 0.05, seed=0)
 
 
 def torus(n=12, k=8):
