@@ -5,7 +5,19 @@ import numpy as np
 
 from .mesh import Mesh
 
-__all__ = ["check_choice", "check_int", "check_mesh", "check_same_faces"]
+__all__ = ["check_choice", "check_int", "check_mesh", "check_number", "check_same_faces"]
+
+
+def check_number(name, value, low=-np.inf, high=np.inf, closed=(True, True)):
+    """``float(value)`` if value is a real number (not a bool) in the interval
+    from low to high, closed at either end as ``closed`` says; otherwise a
+    ValueError naming the interval."""
+    number = not isinstance(value, bool) and isinstance(value, (int, float, np.floating))
+    if not (number and (low <= value if closed[0] else low < value)
+            and (value <= high if closed[1] else value < high)):
+        interval = f"{'[' if closed[0] else '('}{low:g}, {high:g}{']' if closed[1] else ')'}"
+        raise ValueError(f"{name} must be a number in {interval}, got {value!r}")
+    return float(value)
 
 
 def check_mesh(mesh, name="mesh", triangles_for=None):

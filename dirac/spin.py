@@ -24,7 +24,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 from tqdm.auto import tqdm
 
-from .checks import check_int, check_mesh, check_same_faces
+from .checks import check_int, check_mesh, check_number, check_same_faces
 from . import quaternion as Q
 from .curvature import mean_curvature_half_density
 from .mesh import Mesh
@@ -354,8 +354,7 @@ def transfer_curvature_iterative(source, target, iterations=40, step=0.3,
     check_same_faces(source, target, ("source", "target"))
     _check_operator(operator)
     iterations = check_int("iterations", iterations, 1)
-    if not (isinstance(step, (int, float, np.floating)) and 0 < step <= 1):
-        raise ValueError(f"step must be a number in (0, 1], got {step!r}")
+    step = check_number("step", step, 0, 1, closed=(False, True))
     h_target = mean_curvature_half_density(target)
     meshes = [source]
     for _ in tqdm(range(iterations), desc="curvature transfer", disable=not progress):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dirac import shapes
-from dirac.checks import check_int
+from dirac.checks import check_int, check_number
 
 
 def test_accepts_integers_in_range():
@@ -31,3 +31,16 @@ def test_shapes_reject_a_bool_level():
     # numbers.Integral, used before, let True through as level 1
     with pytest.raises(ValueError, match="level"):
         shapes.icosphere(True)
+
+
+@pytest.mark.parametrize("value", [0.0, 1.5, True, "a", np.nan, np.inf])
+def test_number_outside_a_half_open_interval_is_rejected(value):
+    with pytest.raises(ValueError, match=r"step must be a number in \(0, 1\], got"):
+        check_number("step", value, 0, 1, closed=(False, True))
+
+
+def test_number_inside_is_returned_as_float():
+    assert check_number("step", 1, 0, 1, closed=(False, True)) == 1.0
+    assert type(check_number("tau", np.float32(0.5), 0, 1)) is float
+    with pytest.raises(ValueError, match=r"tau must be a number in \(0, inf\)"):
+        check_number("tau", np.inf, 0, np.inf, closed=(False, False))

@@ -27,7 +27,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from ..curvature import mean_curvature
-from ..checks import check_int, check_mesh
+from ..checks import check_int, check_mesh, check_number
 from .cps11 import cps11_spin_transform
 
 __all__ = ["cps13_project", "conformal_willmore_flow"]
@@ -89,8 +89,7 @@ def conformal_willmore_flow(mesh, tau=0.5, steps=3, progress=True):
     """
     check_mesh(mesh, triangles_for="conformal_willmore_flow")
     steps = check_int("steps", steps)
-    if not (isinstance(tau, (int, float, np.floating)) and np.isfinite(tau) and tau > 0):
-        raise ValueError(f"tau must be a positive number, got {tau!r}")
+    tau = check_number("tau", tau, 0, np.inf, closed=(False, False))
     out = [mesh]
     for _ in tqdm(range(steps), desc="conformal Willmore flow", disable=not progress):
         cur = out[-1]

@@ -48,16 +48,10 @@ from ..descriptors import kernel_signature
 from ..operators import quaternionic
 from ..eigensolver import eigenpairs
 from ..spectra import canonicalize, quaternionic_basis
-from ..checks import check_int, check_mesh
+from ..checks import check_int, check_mesh, check_number
 from ._common import (cotan_laplacian, vertex_mass)
 
 __all__ = ["relative_dirac", "relative_dirac_spectrum", "ljc17_signature"]
-
-
-def _check_tau(tau):
-    if not (isinstance(tau, (int, float, np.floating)) and 0.0 <= tau <= 1.0):
-        raise ValueError(f"tau must be a number in [0, 1], got {tau!r}")
-    return float(tau)
 
 
 def _scaled(mesh, unit_area):
@@ -93,7 +87,7 @@ def relative_dirac(mesh, tau=1.0, form="real", unit_area=True):
         barycentric vertex area of the (scaled) mesh.
     """
     check_mesh(mesh, triangles_for="relative_dirac")
-    tau = _check_tau(tau)
+    tau = check_number("tau", tau, 0, 1)
     m = _scaled(mesh, unit_area)
     N = m.vertex_normals
     n1 = m.corner_next
