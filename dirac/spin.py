@@ -267,11 +267,11 @@ def paint_curvature(mesh, rho, operator="intrinsic", method="vertex", averaging=
     return spin_transform(mesh, solution.phi, operator)
 
 
-def _transfer_rho(current, h_target, operator):
-    root_area = np.sqrt(current.face_areas)
-    if operator == "intrinsic":
-        return h_target * root_area
-    return (h_target - mean_curvature_half_density(current)) * root_area
+def _transfer_rho(current, h_current, h_target, operator):
+    """rho taking the half-density of current from h_current to h_target:
+    Eq. 23 (intrinsic, h_target itself) or Eq. 17 (extrinsic, the change)."""
+    change = h_target if operator == "intrinsic" else h_target - h_current
+    return change * np.sqrt(current.face_areas)
 
 
 def transfer_curvature(source, target, operator="intrinsic", method="vertex",
@@ -303,7 +303,8 @@ def transfer_curvature(source, target, operator="intrinsic", method="vertex",
     """
     check_same_faces(source, target, ("source", "target"))
     _check_operator(operator)
-    rho = _transfer_rho(source, mean_curvature_half_density(target), operator)
+    rho = _transfer_rho(source, mean_curvature_half_density(source),
+                        mean_curvature_half_density(target), operator)
     return paint_curvature(source, rho, operator, method, averaging)
 
 
@@ -361,7 +362,7 @@ def transfer_curvature_iterative(source, target, iterations=40, step=0.3,
         current = meshes[-1]
         h = mean_curvature_half_density(current)
         h_step = h + step * (h_target - h)
-        meshes.append(paint_curvature(current, _transfer_rho(current, h_step, operator),
+        meshes.append(paint_curvature(current, _transfer_rho(current, h, h_step, operator),
                                       operator, method, averaging))
     return meshes
 
