@@ -120,7 +120,7 @@ def write_report(figures):
         summary.append(f"| [{key}](#{anchor}) | {report.status} | {reason} | {seconds} |")
         png = found[key].with_suffix(".png")
         image = f"![{png.stem}]({png.name})\n\n" if png.exists() else ""
-        table = report.table().split("\n\n", 1)[1]
+        table = report.table(title=False)
         sections.append(f'<a id="{anchor}"></a>\n## {key}: {report.title}\n\n'
                         f"{image}Status: **{report.status}**"
                         f"{' (fast setting)' if report.saved_fast else ''}. "

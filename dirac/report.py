@@ -247,9 +247,10 @@ class Report:
         """The checked rows that do not hold (list of Row)."""
         return [r for r in self.rows if r.check and r.holds is False]
 
-    def table(self):
+    def table(self, title=True):
         """The rows as a Markdown table "quantity | paper | ours | tolerance |
-        holds | note", columns padded for plain-text reading (str)."""
+        holds | note", columns padded for plain-text reading (str), after a
+        line with the figure, its title and status unless ``title=False``."""
         head = ["quantity", "paper", "ours", "tolerance", "holds", "note"]
         body = []
         for r in self.rows:
@@ -263,8 +264,10 @@ class Report:
         fmt = lambda cells: "| " + " | ".join(c.ljust(w) for c, w in zip(cells, width)) + " |"  # noqa: E731
         lines = [fmt(head), "|" + "|".join("-" * (w + 2) for w in width) + "|"]
         lines += [fmt(line) for line in body]
-        title = f"{self.figure}: {self.title}" if self.title else self.figure
-        return f"{title} ({self.status})\n\n" + "\n".join(lines)
+        if not title:
+            return "\n".join(lines)
+        heading = f"{self.figure}: {self.title}" if self.title else self.figure
+        return f"{heading} ({self.status})\n\n" + "\n".join(lines)
 
     def __str__(self):
         return self.table()

@@ -157,13 +157,14 @@ def _spin_vertex_quaternions(mesh, rho):
     """Smallest eigenvector of ``(D - R)^* M_F (D - R) lambda = s M_V lambda``
     (CPS11 Sec. 5.3), rho integrated per face. Returns (n, 4) and s."""
     B = _integrated(mesh, -rho, "complex")                 # M_F (D - R)
-    L = (B.conj().T @ sp.diags(1.0 / np.repeat(mesh.face_areas, 2)) @ B).tocsc()
-    L = (0.5 * (L + L.conj().T)).tocsc()
-    N = sp.diags(np.repeat(vertex_mass(mesh, "barycentric"), 2)).tocsc()
-    delta = 1e-8 * L.diagonal().real.sum() / N.diagonal().real.sum()
+    L = B.conj().T @ sp.diags(1.0 / np.repeat(mesh.face_areas, 2)) @ B
+    L = (0.5 * (L + L.conj().T)).tocsr()
+    a = vertex_mass(mesh, "barycentric")
+    N = sp.diags(np.repeat(a, 2)).tocsr()
+    delta = 1e-8 * L.diagonal().real.sum() / (2 * a.sum())
     sig, X = eigenpairs(L, N, 1, "the CPS11 spin transformation (Sec. 5.3)",
                         mesh.vertices, sigma=-delta, definite_shift=True)
-    lam = canonicalize(Q.from_complex(X[:, np.argmin(sig)]), N.diagonal().real[::2])
+    lam = canonicalize(Q.from_complex(X[:, np.argmin(sig)]), a)
     return lam / np.sqrt(np.mean(np.sum(lam ** 2, axis=1))), float(max(sig.min(), 0.0))
 
 
