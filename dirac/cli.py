@@ -524,7 +524,8 @@ class _Parser(argparse.ArgumentParser):
 _EPILOG = """\
 MESH is a file (obj, off, ply, stl; OBJ files may hold polygons) or a
 registry name: spot, spot_sphere, bunny, bunny_fine, teddy, homer,
-cheburashka, fandisk, woody, cat, lion, camel_gallop_01/03/06.
+cheburashka, fandisk, woody, cat, lion, camel_gallop_01/03/06, man,
+woman, tpose_man, walking_woman, armadillo.
 
 examples:
   dirac info spot

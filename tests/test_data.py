@@ -15,7 +15,8 @@ from dirac import data
 
 SOURCES = Path(__file__).resolve().parents[2] / "shared" / "data" / "SOURCES.md"
 NAMES = ["spot", "spot_sphere", "bunny", "bunny_fine", "teddy", "homer", "cheburashka", "fandisk",
-         "woody", "cat", "lion", "camel_gallop_01", "camel_gallop_03", "camel_gallop_06"]
+         "woody", "cat", "lion", "camel_gallop_01", "camel_gallop_03", "camel_gallop_06",
+         "man", "woman", "tpose_man", "walking_woman", "armadillo"]
 URL = r"https://raw\.githubusercontent\.com/[\w.-]+/[\w.-]+/[0-9a-f]{40}/\S+"
 TETRAHEDRON_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
 
