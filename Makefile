@@ -42,7 +42,7 @@ test: venv data
 		$(BIN)/python -m pytest --nbmake --nbmake-kernel=python3 $(NOTEBOOKS)
 
 figures: venv data
-	$(BIN)/python -m dirac.figures
+	$(BIN)/python -m dirac.repro
 
 benchmark: venv data
 	$(BIN)/python -m benchmarks.spectrum

@@ -3,9 +3,13 @@ ValueError before any numerics run."""
 
 import numpy as np
 
+from . import quaternion as Q
 from .mesh import Mesh
 
-__all__ = ["check_choice", "check_int", "check_mesh", "check_number", "check_same_faces"]
+__all__ = ["check_choice", "check_int", "check_mesh", "check_number", "check_phi",
+           "check_same_faces", "check_spin_operator"]
+
+_SPIN_OPERATORS = ("intrinsic", "extrinsic")
 
 
 def check_number(name, value, low=-np.inf, high=np.inf, closed=(True, True)):
@@ -60,3 +64,33 @@ def check_int(name, value, minimum=1, maximum=None):
         bound = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
         raise ValueError(f"{name} must be an integer {bound}, got {value!r}")
     return int(value)
+
+
+def check_spin_operator(operator):
+    """``operator`` if it names the hyperedges of a spin transformation
+    ("intrinsic", Eq. 21, or "extrinsic", Eq. 15); otherwise a ValueError."""
+    if not isinstance(operator, str) or operator not in _SPIN_OPERATORS:
+        raise ValueError(f"operator must be one of {_SPIN_OPERATORS} (a spin "
+                         f"transformation needs the hyperedges of Eq. 15 or 21), "
+                         f"got {operator!r}")
+
+
+def check_phi(mesh, phi):
+    """phi as a real (m, 4) float array of face quaternions that vanish on no
+    face (a spin transformation would collapse it); otherwise a TypeError or
+    ValueError saying what is wrong."""
+    phi = np.asarray(phi)
+    if not np.issubdtype(phi.dtype, np.number) or np.iscomplexobj(phi):
+        raise TypeError(f"phi must be a real (m, 4) array, got dtype {phi.dtype}")
+    phi = phi.astype(float)
+    if phi.shape != (mesh.n_faces, 4):
+        raise ValueError(f"phi must hold one quaternion per face, shape "
+                         f"({mesh.n_faces}, 4), got {phi.shape}")
+    if not np.all(np.isfinite(phi)):
+        raise ValueError("phi has non-finite values")
+    size = Q.norm(phi)
+    zero = np.flatnonzero(size <= 1e-12 * size.max())
+    if zero.size:
+        raise ValueError(f"phi vanishes on {zero.size} faces (e.g. {zero[:5].tolist()}); "
+                         "a spin transformation would collapse them")
+    return phi

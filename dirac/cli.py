@@ -10,111 +10,32 @@ or a figure notebook fails.
 """
 
 import argparse
-import ast
 import contextlib
-import math
-import operator as _op
+import os
 import sys
+import textwrap
 import warnings
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import numpy as np
+from tqdm.auto import tqdm
 
-__all__ = ["main", "read_mesh", "write_mesh", "evaluate_expression", "face_rho"]
+from . import __version__, plot
+from . import quaternion as Q
+from .curvature import willmore_energy
+from .eigensolver import ConvergenceError
+from .expressions import FUNCTIONS, evaluate_expression
+from .immersion import dirac_immersion, fair
+from .io import read_mesh, read_validated, save_mesh
+from .mesh import Mesh
+from .metrics import align
+from .painting import paint_curvature, transfer_curvature, transfer_curvature_iterative
+from .spectra import spectrum
+
+__all__ = ["main", "face_rho"]
 
 _PROG = "dirac"
-
-
-# ----------------------------------------------------------------------
-# safe expressions in x, y, z
-_BINARY = {ast.Add: _op.add, ast.Sub: _op.sub, ast.Mult: _op.mul, ast.Div: _op.truediv,
-           ast.Pow: _op.pow, ast.Mod: _op.mod}
-_UNARY = {ast.UAdd: _op.pos, ast.USub: _op.neg}
-_FUNCTIONS = {name: getattr(np, name) for name in
-              ("sin", "cos", "tan", "arcsin", "arccos", "arctan", "sinh", "cosh",
-               "tanh", "exp", "log", "sqrt", "abs", "sign", "floor", "ceil")}
-_FUNCTIONS.update(asin=np.arcsin, acos=np.arccos, atan=np.arctan, atan2=np.arctan2,
-                  minimum=np.minimum, maximum=np.maximum, min=np.minimum, max=np.maximum)
-_CONSTANTS = {"pi": math.pi, "e": math.e}
-_VARIABLES = ("x", "y", "z")
-_MAX_LENGTH = 1000
-
-
-def evaluate_expression(text, x, y, z):
-    """Evaluate an arithmetic expression in x, y, z without ``eval``.
-
-    The expression is parsed with :mod:`ast` and interpreted node by node;
-    only numbers, the names x, y, z, pi, e, the operators ``+ - * / ** %``
-    (and unary ``-``, ``+``) and the functions sin, cos, tan, arcsin (asin),
-    arccos (acos), arctan (atan), atan2, sinh, cosh, tanh, exp, log, sqrt,
-    abs, sign, floor, ceil, min, max are allowed. Numbers are float64, so
-    huge powers overflow to inf instead of running for ever.
-
-    Parameters
-    ----------
-    text : str
-        E.g. ``"y"``, ``"x*y*z"``, ``"exp(-(x**2 + y**2) / 0.1)"``.
-    x, y, z : (m,) float arrays
-
-    Returns
-    -------
-    (m,) float array
-
-    Raises
-    ------
-    ValueError
-        For a syntax error or anything outside the allowed subset (names,
-        attributes, keyword arguments, subscripts, comprehensions, ...).
-    """
-    if not isinstance(text, str) or not text.strip():
-        raise ValueError("the expression is empty")
-    if len(text) > _MAX_LENGTH:
-        raise ValueError(f"the expression is longer than {_MAX_LENGTH} characters")
-    try:
-        tree = ast.parse(text.strip(), mode="eval")
-    except SyntaxError as err:
-        raise ValueError(f"cannot parse the expression {text!r}: {err.msg}") from None
-    names = {"x": np.asarray(x, float), "y": np.asarray(y, float), "z": np.asarray(z, float)}
-    allowed = "numbers, x, y, z, pi, e, + - * / ** %, and " + ", ".join(sorted(_FUNCTIONS))
-
-    def bad(what):
-        return ValueError(f"{what} is not allowed in the expression {text!r} "
-                          f"(allowed: {allowed})")
-
-    def walk(node):
-        if isinstance(node, ast.Expression):
-            return walk(node.body)
-        if isinstance(node, ast.Constant):
-            if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
-                raise bad(f"the constant {node.value!r}")
-            return np.float64(node.value)
-        if isinstance(node, ast.Name):
-            if node.id in names:
-                return names[node.id]
-            if node.id in _CONSTANTS:
-                return np.float64(_CONSTANTS[node.id])
-            raise bad(f"the name {node.id!r}")
-        if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
-            return _BINARY[type(node.op)](walk(node.left), walk(node.right))
-        if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
-            return _UNARY[type(node.op)](walk(node.operand))
-        if isinstance(node, ast.Call):
-            if not isinstance(node.func, ast.Name) or node.func.id not in _FUNCTIONS:
-                name = node.func.id if isinstance(node.func, ast.Name) else ast.unparse(node.func)
-                raise bad(f"calling {name!r}")
-            if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
-                raise bad("keyword or starred arguments")
-            func = _FUNCTIONS[node.func.id]
-            try:
-                return func(*[walk(a) for a in node.args])
-            except TypeError:
-                raise ValueError(f"wrong number of arguments to {node.func.id} in "
-                                 f"{text!r}") from None
-        raise bad(f"{type(node).__name__} ({ast.unparse(node)!r})")
-
-    with np.errstate(all="ignore"):
-        value = walk(tree)
-    return np.broadcast_to(np.asarray(value, dtype=float), names["x"].shape).copy()
 
 
 def face_rho(mesh, spec):
@@ -154,117 +75,12 @@ def face_rho(mesh, spec):
 
 
 # ----------------------------------------------------------------------
-# mesh input and output
-def _read_polygon_obj(path):
-    """Vertices and polygon faces (list of index arrays) of an OBJ file."""
-    V, F = [], []
-    with open(path) as file:
-        for number, line in enumerate(file, 1):
-            parts = line.split()
-            if not parts:
-                continue
-            try:
-                if parts[0] == "v":
-                    V.append([float(t) for t in parts[1:4]])
-                elif parts[0] == "f":
-                    face = [int(t.split("/")[0]) for t in parts[1:]]
-                    F.append([i - 1 if i > 0 else len(V) + i for i in face])
-            except ValueError:
-                raise ValueError(f"{path}, line {number}: cannot read {line.strip()!r}") \
-                    from None
-    if any(len(v) != 3 for v in V):
-        raise ValueError(f"{path}: vertex lines need 3 coordinates")
-    return np.array(V, dtype=float).reshape(-1, 3), F
-
-
-def _registry_name(spec):
-    return isinstance(spec, str) and Path(spec).stem == spec and not Path(spec).exists()
-
-
-def read_mesh(spec, repair=False):
-    """The raw arrays of a mesh path or registry name.
-
-    Returns
-    -------
-    V : (n, 3) float array
-    F : (m, 3) int array, or list of index arrays (OBJ polygons)
-    label : str
-        The file the mesh came from.
-    """
-    import igl
-
-    from . import data
-    from .repair import repair as repair_mesh
-
-    if _registry_name(spec):
-        path = data.fetch(spec)
-    else:
-        path = Path(spec)
-        if not path.is_file():
-            raise FileNotFoundError(f"no mesh file at {path} (and {spec!r} is not a "
-                                    "registry name)")
-    V = F = None
-    if path.suffix.lower() == ".obj":
-        V, F = _read_polygon_obj(path)
-        if F and all(len(f) == 3 for f in F):
-            F = np.array(F, dtype=np.int64)
-    if V is None:
-        try:
-            V, F = igl.read_triangle_mesh(str(path))
-        except (RuntimeError, ValueError) as err:
-            raise ValueError(f"libigl cannot read a mesh from {path}: {err}") from None
-    if len(F) == 0:
-        raise ValueError(f"{path} holds no faces (empty or not a mesh file)")
-    if repair:
-        if isinstance(F, list):
-            raise ValueError(f"{path}: --repair works on triangle meshes only")
-        V, F = repair_mesh(V, F)
-    return np.asarray(V, dtype=np.float64), F, str(path)
-
-
-def load(spec, repair=False):
-    """A validated :class:`dirac.Mesh` from a path or registry name."""
-    from .mesh import Mesh
-
-    V, F, label = read_mesh(spec, repair)
-    try:
-        return Mesh(V, F)
-    except (ValueError, TypeError) as err:
-        raise type(err)(f"{label}: {err}") from None
-
-
-def write_mesh(path, mesh):
-    """Write a mesh: libigl for triangles (any format it writes, by suffix),
-    a plain OBJ writer for polygons."""
-    import igl
-
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"cannot write {path}: no directory {path.parent}")
-    if mesh.is_triangle_mesh:
-        if path.suffix.lower() not in (".obj", ".off", ".ply", ".stl", ".mesh", ".wrl"):
-            raise ValueError(f"cannot write {path}: use a .obj, .off, .ply or .stl file")
-        ok = igl.write_triangle_mesh(str(path), np.ascontiguousarray(mesh.vertices),
-                                     np.ascontiguousarray(mesh.faces, dtype=np.int64))
-        if ok is False:
-            raise ValueError(f"libigl could not write {path}")
-        return
-    if path.suffix.lower() != ".obj":
-        raise ValueError(f"cannot write the polygon mesh to {path}: use a .obj file")
-    lines = [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in mesh.vertices]
-    lines += ["f " + " ".join(str(int(i) + 1) for i in f) for f in mesh.faces]
-    path.write_text("\n".join(lines) + "\n")
-
-
-# ----------------------------------------------------------------------
 # output helpers
 class _Steps:
     """A tqdm bar over named stages (stderr), silent with --quiet or when
     stderr is not a terminal."""
 
     def __init__(self, names, quiet):
-        from tqdm.auto import tqdm
-
         self.bar = tqdm(total=len(names), disable=not _progress(quiet), file=sys.stderr,
                         leave=False,
                         bar_format="{desc:<28} {bar} {n_fmt}/{total_fmt} [{elapsed}]")
@@ -290,7 +106,6 @@ def _progress(quiet):
 
 
 def _save_png(fig, path):
-    from . import plot
 
     path = Path(path)
     if path.suffix.lower() != ".png":
@@ -300,17 +115,9 @@ def _save_png(fig, path):
     plot.savefig(fig, path)
 
 
-def _method(args, mesh):
-    if args.method != "auto":
-        return args.method
-    return "vertex" if mesh.is_closed else "face"
-
-
 # ----------------------------------------------------------------------
 # commands
 def _cmd_info(args):
-    from .curvature import willmore_energy
-    from .mesh import Mesh
 
     V, F, label = read_mesh(args.mesh, args.repair)
     sizes = np.array([len(f) for f in F])
@@ -338,14 +145,12 @@ def _cmd_info(args):
 
 
 def _cmd_spectrum(args):
-    from . import quaternion as Q
-    from .spectra import spectrum
 
     with _Steps(["loading mesh", "solving eigenproblem", "writing output"],
                 args.quiet) as steps:
         steps.step(0)
-        mesh = load(args.mesh, args.repair)
-        method = _method(args, mesh)
+        mesh = read_validated(args.mesh, args.repair)
+        method = args.method
         steps.step(1)
         s = spectrum(mesh, args.k, operator=args.operator, method=method,
                      averaging=args.averaging)
@@ -373,9 +178,6 @@ def _cmd_spectrum(args):
 
 
 def _spectrum_figure(mesh, s, magnitude, panels=5):
-    import matplotlib.pyplot as plt
-
-    from . import plot
 
     n = min(panels, s.values.size)
     fig, axes = plt.subplots(1, n + 1, figsize=(3.2 * (n + 1), 3.2), layout="constrained")
@@ -388,24 +190,21 @@ def _spectrum_figure(mesh, s, magnitude, panels=5):
 
 
 def _render_pair(before, after, titles):
-    from . import plot
 
     return plot.render_row([before, after], titles=titles,
                            cull=before.is_closed and after.is_closed)
 
 
 def _cmd_immersion(args):
-    from .applications import dirac_immersion
-    from .curvature import willmore_energy
 
     with _Steps(["loading mesh", "Dirac immersion", "writing output"], args.quiet) as steps:
         steps.step(0)
-        mesh = load(args.mesh, args.repair)
+        mesh = read_validated(args.mesh, args.repair)
         steps.step(1)
-        out = dirac_immersion(mesh, args.k, method=_method(args, mesh),
+        out = dirac_immersion(mesh, args.k, method=args.method,
                               averaging=args.averaging)
         steps.step(2)
-        write_mesh(args.output, out)
+        save_mesh(out, args.output)
         w0, w1 = willmore_energy(mesh), willmore_energy(out)
         if args.png:
             _save_png(_render_pair(mesh, out, [f"input, W = {w0:.2f}",
@@ -416,13 +215,11 @@ def _cmd_immersion(args):
 
 
 def _cmd_fair(args):
-    from .applications import fair
-    from .curvature import willmore_energy
 
-    mesh = load(args.mesh, args.repair)
+    mesh = read_validated(args.mesh, args.repair)
     meshes = fair(mesh, args.iterations, progress=_progress(args.quiet),
-                  method=_method(args, mesh), averaging=args.averaging)
-    write_mesh(args.output, meshes[-1])
+                  method=args.method, averaging=args.averaging)
+    save_mesh(meshes[-1], args.output)
     energies = [willmore_energy(m) for m in meshes]
     if args.png:
         _save_png(_render_pair(meshes[0], meshes[-1],
@@ -437,15 +234,13 @@ def _cmd_fair(args):
 
 
 def _cmd_transfer(args):
-    from .applications import align
-    from .spin import transfer_curvature, transfer_curvature_iterative
 
     with _Steps(["loading meshes", "spin transformation", "writing output"],
                 args.quiet) as steps:
         steps.step(0)
-        source = load(args.source, args.repair)
-        target = load(args.target, args.repair)
-        method = _method(args, source)
+        source = read_validated(args.source, args.repair)
+        target = read_validated(args.target, args.repair)
+        method = args.method
         steps.step(1)
         if args.iterations:
             out = transfer_curvature_iterative(source, target, iterations=args.iterations,
@@ -456,7 +251,7 @@ def _cmd_transfer(args):
             out = transfer_curvature(source, target, operator=args.operator, method=method,
                                      averaging=args.averaging)
         steps.step(2)
-        write_mesh(args.output, out)
+        save_mesh(out, args.output)
     _, error = align(out, target)
     print(f"wrote {args.output}: {args.source} with the curvature of {args.target} "
           f"({args.operator}); distance to the target after similarity alignment "
@@ -465,18 +260,17 @@ def _cmd_transfer(args):
 
 
 def _cmd_paint(args):
-    from .spin import paint_curvature
 
     with _Steps(["loading mesh", "spin transformation", "writing output"],
                 args.quiet) as steps:
         steps.step(0)
-        mesh = load(args.mesh, args.repair)
+        mesh = read_validated(args.mesh, args.repair)
         rho = face_rho(mesh, args.rho)
         steps.step(1)
-        out = paint_curvature(mesh, rho, operator=args.operator, method=_method(args, mesh),
+        out = paint_curvature(mesh, rho, operator=args.operator, method=args.method,
                               averaging=args.averaging)
         steps.step(2)
-        write_mesh(args.output, out)
+        save_mesh(out, args.output)
         if args.png:
             _save_png(_render_pair(mesh, out, ["input", f"painted: {args.rho}"]), args.png)
     print(f"wrote {args.output}: {mesh!r} painted with rho in "
@@ -486,7 +280,7 @@ def _cmd_paint(args):
 
 def _cmd_figures(args):
     try:
-        from . import figures
+        from .repro import figures        # optional: needs the notebook extras
     except ImportError as err:
         raise ValueError(f"dirac figures needs the notebook extras ({err}); install "
                          "them with pip install 'dirac[notebooks]'") from None
@@ -501,8 +295,6 @@ class _Formatter(argparse.HelpFormatter):
     between paragraphs and indented (example) lines as they are."""
 
     def _fill_text(self, text, width, indent):
-        import textwrap
-
         out = []
         for paragraph in text.split("\n\n"):
             lines = paragraph.splitlines()
@@ -542,7 +334,6 @@ exit status: 0 on success, 2 on bad input (one line on stderr), 1 if
 
 
 def _parser():
-    from . import __version__
 
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("-q", "--quiet", action="store_true",
@@ -655,7 +446,7 @@ def _parser():
                 "operator it is the new mean curvature ('1' keeps the unit sphere), "
                 "with the extrinsic one its change ('0' is the identity). Expressions "
                 "are parsed, never executed: numbers, x, y, z, pi, e, + - * / ** %, "
-                "and " + ", ".join(sorted(_FUNCTIONS)) + ".",
+                "and " + ", ".join(sorted(FUNCTIONS)) + ".",
                 parents=(common, solver))
     p.add_argument("mesh", metavar="MESH", help="mesh file or registry name")
     p.add_argument("--rho", required=True, metavar="FILE_OR_EXPRESSION",
@@ -670,7 +461,7 @@ def _parser():
     p = command("figures", "regenerate the paper's figures from the notebooks",
                 "Execute the figure notebooks (notebooks/*.ipynb of the source checkout) "
                 "and write their PNG and JSON files and figures/README.md: the engine "
-                "behind 'make figures' (python -m dirac.figures). Needs the notebook "
+                "behind 'make figures' (python -m dirac.repro). Needs the notebook "
                 "extras.", parents=())
     p.add_argument("--fast", action="store_true",
                    help="the small setting of 'make test' (DIRAC_FAST=1)")
@@ -711,7 +502,6 @@ def main(argv=None):
         on stderr), 1 if ``dirac info`` finds an invalid mesh or a figure
         notebook fails.
     """
-    from .spectra import ConvergenceError
 
     try:
         args = _parser().parse_args(argv)
@@ -721,7 +511,6 @@ def main(argv=None):
         with _warnings_as_lines():
             return int(args.run(args) or 0)
     except BrokenPipeError:          # e.g. dirac info spot | head -1
-        import os
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except (ValueError, TypeError, OSError, ConvergenceError) as err:

@@ -8,14 +8,79 @@
   Laplacian eigenfunctions.
 * :func:`kernel_signature`: the construction itself, for any per-eigenpair
   features (used by :func:`dirac.baselines.ljc17_signature`).
+* :func:`invariants`: the per-face quantities of an eigenfunction that are
+  invariant under rigid motions or isometries (Thm 5.2, Fig. 14), the
+  features of :func:`dirac_signature`.
 """
+
+from dataclasses import dataclass
 
 import numpy as np
 
-from .applications import invariants
-from .checks import check_int
+from . import quaternion as Q
+from .checks import check_int, check_mesh
+from .spectra import canonicalize
 
-__all__ = ["kernel_signature", "wks", "dirac_signature"]
+__all__ = ["Invariants", "invariants", "kernel_signature", "wks", "dirac_signature"]
+
+
+@dataclass(frozen=True)
+class Invariants:
+    """Per-face quantities of an eigenfunction phi (Thm 5.2, Fig. 14),
+    written ``phi_i = |phi_i| (cos(t_i/2) + sin(t_i/2) u_i)``.
+
+    Attributes
+    ----------
+    norm : (..., m) float array
+        |phi_i|: invariant under isometries (Thm 4.3).
+    cos_half_angle : (..., m) float array
+        cos(t_i / 2) = Re(phi_i) / |phi_i|, in [-1, 1]: invariant under
+        rigid motions.
+    axis_normal : (..., m) float array
+        <u_i, n_i>, in [-1, 1]: invariant under rigid motions. The axis u_i
+        is taken with sin(t_i/2) >= 0; where sin(t_i/2) vanishes
+        (|Im phi_i| <= 1e-12 |phi_i|) u_i is undefined and 0 is returned.
+    """
+
+    norm: np.ndarray
+    cos_half_angle: np.ndarray
+    axis_normal: np.ndarray
+
+
+def invariants(mesh, phi):
+    """The rigid-motion invariants of Dirac eigenfunctions (Thm 5.2).
+
+    phi is first canonicalised (:func:`dirac.spectra.canonicalize`: right
+    multiplication by the unit quaternion making sum_i A_i phi_i a positive
+    real, as in Liu et al. 2017, Sec. 4.3), which removes the ambiguity
+    phi -> phi q of eigenvectors.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    phi : (m, 4) or (..., m, 4) float array
+        Face quaternions, e.g. ``spectrum(mesh, k).phi``.
+
+    Returns
+    -------
+    Invariants
+        Arrays of shape ``phi.shape[:-1]``.
+    """
+    check_mesh(mesh)
+    phi = np.asarray(phi, dtype=float)
+    if phi.ndim < 2 or phi.shape[-2:] != (mesh.n_faces, 4):
+        raise ValueError(f"phi must have shape (..., {mesh.n_faces}, 4), got {phi.shape}")
+    if not np.all(np.isfinite(phi)):
+        raise ValueError("phi has non-finite values")
+    phi = canonicalize(phi, mesh.face_areas)
+    size = Q.norm(phi)
+    axis = Q.vector_part(phi)
+    sine = np.linalg.norm(axis, axis=-1)
+    defined = sine > 1e-12 * size
+    along = np.einsum("...ic,ic->...i", axis, mesh.face_normals)
+    axis_normal = np.where(defined, along / np.where(defined, sine, 1.0), 0.0)
+    cos_half = np.divide(phi[..., 0], size, out=np.zeros_like(size), where=size > 0)
+    return Invariants(norm=size, cos_half_angle=cos_half, axis_normal=axis_normal)
 
 
 def _check_values(values):
@@ -104,13 +169,13 @@ def wks(values, vectors, n_energies=100, variance=6.0):
     return kernel_signature(values, vectors ** 2, n_energies, variance)
 
 
-def dirac_signature(spectrum, mesh, n_energies=100, variance=6.0,
+def dirac_signature(mesh, spectrum, *, n_energies=100, variance=6.0,
                     channels=("norm", "cos", "axis")):
     """Dirac kernel signature (Sec. 5.4, Fig. 12).
 
     The WKS construction (:func:`kernel_signature`) on the eigenpairs of a
     Dirac spectrum, with the features of Thm 5.2 in place of phi_k^2
-    (:func:`dirac.applications.invariants`, which canonicalises phi first),
+    (:func:`invariants`, which canonicalises phi first),
     one block of ``n_energies`` columns per channel:
 
     * ``"norm"``: ``|phi_k,i|^2 * total area`` (intrinsic; the area factor
@@ -124,10 +189,10 @@ def dirac_signature(spectrum, mesh, n_energies=100, variance=6.0,
 
     Parameters
     ----------
-    spectrum : dirac.Spectrum
-        Face eigenfunctions ``spectrum.phi`` (k, m, 4) with ``values`` (k,).
     mesh : Mesh
         The mesh of the spectrum (for the normals and areas).
+    spectrum : dirac.Spectrum
+        Face eigenfunctions ``spectrum.phi`` (k, m, 4) with ``values`` (k,).
     n_energies : int
     variance : float
     channels : sequence of {"norm", "cos", "axis"}
@@ -136,7 +201,7 @@ def dirac_signature(spectrum, mesh, n_energies=100, variance=6.0,
     -------
     (m, len(channels) * n_energies) float array, channel blocks in order.
     """
-    inv = invariants(spectrum.phi, mesh)
+    inv = invariants(mesh, spectrum.phi)
     table = {"norm": inv.norm ** 2 * mesh.total_area, "cos": inv.cos_half_angle,
              "axis": inv.axis_normal}
     unknown = [c for c in channels if c not in table]

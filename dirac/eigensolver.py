@@ -17,7 +17,11 @@ and spends most of its solves doing so.
   baselines: it renumbers the pencil by nested dissection of the mesh
   (:mod:`dirac.ordering`), factorises one Hermitian matrix with SuperLU and
   runs the Lanczos on the inverted pencil (dense LAPACK for small ones).
+  A :class:`FactorCache` passed to it keeps the ordering and the
+  factorisation for the next call on the same matrix.
 """
+
+import hashlib
 
 import numpy as np
 import scipy.linalg as sla_dense
@@ -26,7 +30,8 @@ import scipy.sparse.linalg as sla
 
 from .ordering import nested_dissection
 
-__all__ = ["ConvergenceError", "J", "eigenpairs", "quaternionic_eigsh", "rayleigh_ritz"]
+__all__ = ["ConvergenceError", "FactorCache", "J", "eigenpairs", "quaternionic_eigsh",
+           "rayleigh_ritz"]
 
 _DENSE_LIMIT = 600          # complex unknowns below which dense LAPACK is used
 
@@ -49,7 +54,23 @@ def _partner_coefficients(C):
 
 
 class ConvergenceError(RuntimeError):
-    """An eigensolver did not converge; the message says what to try."""
+    """An eigensolver did not converge; the message says what to try.
+
+    Like scipy's ``ArpackNoConvergence``, it carries what did converge.
+
+    Attributes
+    ----------
+    values : (p,) float array
+        The eigenvalues that converged (possibly none).
+    vectors : array or None
+        Their eigenvectors, in the layout of the raising function
+        (documented there), or None.
+    """
+
+    def __init__(self, message, values=None, vectors=None):
+        super().__init__(message)
+        self.values = np.zeros(0) if values is None else np.asarray(values)
+        self.vectors = vectors
 
 
 def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
@@ -198,8 +219,48 @@ def _quaternion_ordering(matrix, points):
     return (2 * order[:, None] + np.arange(2)).ravel()
 
 
+def _digest(*arrays):
+    """A key for the exact content of some arrays."""
+    h = hashlib.blake2b(digest_size=16)
+    for a in arrays:
+        h.update(np.ascontiguousarray(a).view(np.uint8))
+        h.update(str(a.shape).encode())
+    return h.hexdigest()
+
+
+class FactorCache:
+    """Orderings and factorisations kept between calls of :func:`eigenpairs`.
+
+    A matrix with the sparsity pattern of an earlier one reuses its
+    nested-dissection ordering; the very same matrix (same pattern, same
+    values) reuses its factorisation, so that repeated solves with one
+    operator (several k, several right-hand sides) factorise it once. Only
+    the most recent factorisation is kept (they are large).
+    """
+
+    def __init__(self):
+        self._orderings = {}
+        self._factor = (None, None)
+
+    def ordering(self, matrix, points):
+        """The quaternion-block nested-dissection order of ``matrix`` (CSR)."""
+        key = _digest(matrix.indptr, matrix.indices)
+        if key not in self._orderings:
+            self._orderings[key] = _quaternion_ordering(matrix, points)
+        return self._orderings[key]
+
+    def factor(self, matrix, definite):
+        """A SuperLU factorisation of the (already renumbered) CSR ``matrix``."""
+        key = (_digest(matrix.indptr, matrix.indices, matrix.data), definite)
+        if self._factor[0] != key:
+            self._factor = (key, sla.splu(matrix.tocsc(), permc_spec="NATURAL",
+                                          diag_pivot_thresh=0.0 if definite else 0.1,
+                                          options=dict(SymmetricMode=True)))
+        return self._factor[1]
+
+
 def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
-               regulariser=None):
+               regulariser=None, cache=None):
     """nev quaternionic eigenpairs of the pencil ``Aop x = t Bop x``.
 
     Parameters
@@ -223,6 +284,8 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
         ``Aop - s R`` is positive definite: factorise it without pivoting.
     regulariser : (n, n) sparse matrix, optional
         R above (default Bop); a positive definite one where Bop is singular.
+    cache : FactorCache, optional
+        Keeps the ordering and the factorisation for later calls.
 
     Returns
     -------
@@ -257,11 +320,10 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
         factored, definite = Aop - sigma * R, definite_shift
     # the whole problem is renumbered once, so that the solves need no
     # permutation; symmetric, so that no pivoting is needed where definite
-    p = _quaternion_ordering(factored, points)
+    cache = FactorCache() if cache is None else cache
+    p = cache.ordering(factored.tocsr(), points)
     Aop, Bop, factored = (X.tocsr()[p][:, p].astype(complex) for X in (Aop, Bop, factored))
-    lu = sla.splu(factored.tocsc(), permc_spec="NATURAL",
-                  diag_pivot_thresh=0.0 if definite else 0.1,
-                  options=dict(SymmetricMode=True))
+    lu = cache.factor(factored, definite)
     right = Aop if sigma is None else Bop
     op = lambda X: lu.solve(right @ X)         # noqa: E731
     try:

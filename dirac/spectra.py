@@ -28,10 +28,10 @@ from .checks import check_choice, check_mesh
 from .eigensolver import ConvergenceError, J, eigenpairs, rayleigh_ritz
 from .operators import averaging_matrix, dirac_operator, mass_matrix
 
-__all__ = ["Spectrum", "SpinSolution", "spectrum", "solve_spin", "canonicalize",
+__all__ = ["Spectrum", "SpinSolution", "spectrum", "solve_spin", "canonicalize", "resolve_method",
            "quaternionic_basis", "ConvergenceError", "IllPosedWarning"]
 
-_METHODS = ("vertex", "face")
+_METHODS = ("auto", "vertex", "face")
 _AVERAGING = ("plain", "covariant")
 
 
@@ -101,6 +101,16 @@ def _check_rho(mesh, rho):
     if not np.all(np.isfinite(rho)):
         raise ValueError("rho has non-finite values")
     return rho
+
+
+def resolve_method(mesh, method):
+    """``method``, with ``"auto"`` resolved: the vertex problem (Eq. 26) on a
+    closed mesh, the face problem (Eq. 25) on a mesh with boundary, where
+    the vertex problem is ill-posed."""
+    check_choice("method", method, _METHODS)
+    if method == "auto":
+        return "vertex" if mesh.is_closed else "face"
+    return method
 
 
 def _operator_name(operator):
@@ -235,7 +245,7 @@ class _Problem:
 
     def __init__(self, mesh, operator, method, rho, averaging):
         check_mesh(mesh)
-        check_choice("method", method, _METHODS)
+        method = resolve_method(mesh, method)
         check_choice("averaging", averaging, _AVERAGING)
         rho = _check_rho(mesh, rho)
         # operators advertising domain == "vertex" (e.g. the CPS11 baseline)
@@ -294,8 +304,9 @@ def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
         attribute ``domain = "vertex"`` returns instead a face <- vertex
         operator B that takes the place of D A (e.g.
         ``dirac.baselines.cps11_intrinsic``); it needs ``method="vertex"``.
-    method : {"vertex", "face"}
-        ``"vertex"`` (default): the signed problem of Eq. 26 on vertex
+    method : {"vertex", "face", "auto"}
+        ``"auto"``: "vertex" on closed meshes, "face" on meshes with
+        boundary. ``"vertex"`` (default): the signed problem of Eq. 26 on vertex
         quaternions averaged to faces; smooth eigenfunctions on closed
         meshes. ``"face"``: Eq. 25, ``D phi = lambda M phi`` on faces. On
         closed meshes the face problem has spurious, non-smooth near-zero
@@ -339,6 +350,7 @@ def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
     and reported as lambda = 0.
     """
     prob = _Problem(mesh, operator, method, rho, averaging)
+    method = prob.method
     if method == "vertex" and not mesh.is_closed:
         warnings.warn(
             "the vertex-averaged problem (Eq. 26) is ill-posed on a mesh with "
@@ -427,7 +439,7 @@ def solve_spin(mesh, rho, operator="intrinsic", method="vertex", averaging="plai
         Integrated curvature per face (units of length); None for the
         operator itself.
     operator : {"intrinsic", "extrinsic"} or callable
-    method : {"vertex", "face"}
+    method : {"vertex", "face", "auto"}
         As in :func:`spectrum`; use "face" on open meshes.
     averaging : {"plain", "covariant"}
 
@@ -436,6 +448,7 @@ def solve_spin(mesh, rho, operator="intrinsic", method="vertex", averaging="plai
     SpinSolution
     """
     prob = _Problem(mesh, operator, method, rho, averaging)
+    method = prob.method
     areas = mesh.face_areas
     L = (prob.B.conj().T @ prob.B).tocsr()
     delta = 1e-8 * L.diagonal().real.sum() / prob.N.diagonal().real.sum()

@@ -4,6 +4,9 @@ puts this directory on the path)."""
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from dirac import shapes
+from dirac.curvature import net_mean_curvature
+
 
 def random_rotation(rng):
     """A random proper rotation matrix (3, 3) from a numpy Generator."""
@@ -11,7 +14,35 @@ def random_rotation(rng):
     return R * np.sign(np.linalg.det(R))
 
 
+def axis_rotation(axis, angle):
+    """Rotation matrix (3, 3) about an axis by an angle in radians (Rodrigues)."""
+    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
+
+
+def lumpy_sphere():
+    """A closed genus-0 mesh without symmetries (simple eigenvalues)."""
+    return shapes.noisy_sphere(2, 0.1, seed=1)
+
+
 def rigid(mesh):
     """The mesh moved by a fixed, generic rigid motion."""
     R = Rotation.from_euler("xyz", [0.3, 1.1, -0.7]).as_matrix()
     return mesh.with_vertices(mesh.vertices @ R.T + [0.3, -1.0, 2.0])
+
+
+def ellipsoid(level=1):
+    """An icosphere stretched along the axes: no symmetry but the mirror ones."""
+    m = shapes.icosphere(level)
+    return m.with_vertices(m.vertices * [1.0, 1.3, 0.8])
+
+
+def relative_mean_curvature(mesh, V):
+    """max |H_i| / perimeter_i over the faces with no boundary edge, of the
+    net with positions V and the normals of mesh."""
+    F = mesh.faces
+    perimeter = np.linalg.norm(V[np.roll(F, -1, axis=1)] - V[F], axis=2).sum(axis=1)
+    inner = np.setdiff1d(np.arange(mesh.n_faces), mesh.boundary_edge_faces)
+    H = net_mean_curvature(mesh, V, mesh.face_normals)
+    return np.max(np.abs(H / perimeter)[inner])

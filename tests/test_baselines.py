@@ -12,7 +12,7 @@ from dirac import quaternion as Q
 from dirac import shapes
 from dirac.baselines._common import vertex_mass
 from dirac.operators import averaging_matrix, intrinsic_dirac
-from helpers import rigid
+from helpers import lumpy_sphere, rigid
 
 
 # ----------------------------------------------------------------------
@@ -357,3 +357,15 @@ def test_laplace_spectrum_validates():
         bl.laplace_spectrum(mesh, 3, mass="cotan")
     with pytest.raises(ValueError, match="k must"):
         bl.laplace_spectrum(mesh, mesh.n_vertices)
+
+
+def test_laplace_reconstruction():
+    m = shapes.icosphere(3)
+    assert dirac.align(bl.laplace_reconstruction(m, 4), m)[1] < 1e-4
+    lumpy = lumpy_sphere()
+    errors = [dirac.align(bl.laplace_reconstruction(lumpy, k), lumpy)[1] for k in (4, 16, 64, 150)]
+    assert np.all(np.diff(errors) < 0)
+    with pytest.raises(ValueError, match="larger k"):
+        bl.laplace_reconstruction(m, 1)
+    with pytest.raises(ValueError, match="smaller than the number of vertices"):
+        bl.laplace_reconstruction(m, m.n_vertices)

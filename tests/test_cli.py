@@ -14,7 +14,9 @@ import pytest
 
 import dirac
 from dirac import shapes
-from dirac.cli import evaluate_expression, face_rho, main, write_mesh
+from dirac.cli import face_rho, main
+from dirac.expressions import evaluate_expression
+from dirac.io import read_validated, save_mesh
 
 COMMANDS = ["info", "spectrum", "immersion", "fair", "transfer", "paint", "figures"]
 
@@ -48,7 +50,7 @@ def ico_copy_file(ico_file):
     """The same icosphere squashed, for transfer (same faces)."""
     m = dirac.load_mesh(ico_file)
     path = ico_file.parent / "ellipsoid.obj"
-    write_mesh(path, m.with_vertices(m.vertices * [1.0, 1.0, 0.6]))
+    save_mesh(m.with_vertices(m.vertices * [1.0, 1.0, 0.6]), path)
     return path
 
 
@@ -102,7 +104,7 @@ def test_info_by_path(capsys, ico_file):
 
 def test_info_polygon_obj(capsys, tmp_path):
     path = tmp_path / "quads.obj"
-    write_mesh(path, shapes.uv_sphere(6, 12, quads=True))
+    save_mesh(shapes.uv_sphere(6, 12, quads=True), path)
     code, out, _ = run(capsys, "info", path)
     assert code == 0 and "quads" in out and "genus            0" in out
 
@@ -197,7 +199,7 @@ def test_paint_rho_from_file(capsys, tmp_path, ico_file):
 
 
 def test_figures_delegates(capsys, monkeypatch):
-    import dirac.figures as figures
+    import dirac.repro.figures as figures
     seen = []
     monkeypatch.setattr(figures, "main", lambda argv: seen.append(argv) or 0)
     code, _, _ = run(capsys, "figures", "--fast", "--only", "fig07", "fig15")
@@ -232,7 +234,7 @@ def test_bad_input_exits_2_with_one_line(capsys, argv, words):
 
 def test_not_simply_connected_mesh_is_refused(capsys, tmp_path):
     torus = tmp_path / "torus.obj"
-    write_mesh(torus, shapes.torus(n_major=12, n_minor=6))
+    save_mesh(shapes.torus(n_major=12, n_minor=6), torus)
     for command in (["immersion", torus, "-o", tmp_path / "x.obj"],
                     ["fair", torus, "-n", 1, "-o", tmp_path / "x.obj"]):
         code, _, err = run(capsys, *command)
@@ -279,11 +281,10 @@ def test_face_rho_integrates_the_expression():
 def test_polygon_obj_round_trip(tmp_path):
     quads = shapes.uv_sphere(6, 12, quads=True)
     path = tmp_path / "quads.obj"
-    write_mesh(path, quads)
-    from dirac.cli import load
-    back = load(path)
+    save_mesh(quads, path)
+    back = read_validated(path)
     assert not back.is_triangle_mesh
     assert np.allclose(back.vertices, quads.vertices)
     assert all(np.array_equal(a, b) for a, b in zip(back.faces, quads.faces))
     with pytest.raises(ValueError, match=".obj"):
-        write_mesh(tmp_path / "quads.off", quads)
+        save_mesh(quads, tmp_path / "quads.off")

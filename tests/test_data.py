@@ -10,6 +10,7 @@ import pooch
 import pytest
 import requests
 
+import dirac
 from dirac import Mesh
 from dirac import data
 
@@ -68,7 +69,7 @@ def test_registry_matches_sources_md():
 
 def test_load_spot_from_data_dir_without_network(isolated, monkeypatch, spot_file):
     monkeypatch.setenv("DIRAC_DATA_DIR", str(spot_file.parent))
-    mesh = data.load_mesh("spot")
+    mesh = dirac.load_mesh("spot")
     assert isinstance(mesh, Mesh)
     assert (mesh.n_vertices, mesh.n_faces) == (2930, 5856)
     assert mesh.vertices.dtype == np.float64 and mesh.faces.dtype == np.int64
@@ -85,7 +86,7 @@ def test_corrupted_copy_raises_hash_error(isolated, spot_file, where):
     corrupt.write_bytes(spot_file.read_bytes().replace(b"v ", b"v  ", 1))
     actual = hashlib.sha256(corrupt.read_bytes()).hexdigest()
     with pytest.raises(ValueError, match="sha256") as err:
-        data.load_mesh("spot")
+        dirac.load_mesh("spot")
     message = str(err.value)
     for part in (str(corrupt), data.registry()["spot"].sha256, actual, "delete", "DIRAC_DATA_DIR"):
         assert part in message
@@ -111,12 +112,12 @@ def test_no_network_says_to_set_data_dir(isolated, monkeypatch):
 
     monkeypatch.setattr(pooch, "retrieve", offline)
     with pytest.raises(ConnectionError, match="set DIRAC_DATA_DIR"):
-        data.load_mesh("teddy")
+        dirac.load_mesh("teddy")
 
 
 def test_unknown_name_suggests_close_match():
     with pytest.raises(ValueError, match="Did you mean 'spot'") as err:
-        data.load_mesh("spto")
+        dirac.load_mesh("spto")
     assert "camel_gallop_06" in str(err.value)
     with pytest.raises(ValueError, match="unknown mesh 'nothing'"):
         data.fetch("nothing")
@@ -126,7 +127,7 @@ def test_unknown_name_suggests_close_match():
 def test_load_by_path(tmp_path, as_path):
     file = tmp_path / "tetrahedron.obj"
     file.write_text(TETRAHEDRON_OBJ)
-    mesh = data.load_mesh(as_path(file))
+    mesh = dirac.load_mesh(as_path(file))
     assert (mesh.n_vertices, mesh.n_faces, mesh.genus) == (4, 4, 0)
     assert mesh.vertices.dtype == np.float64 and mesh.faces.dtype == np.int64
 
@@ -134,7 +135,7 @@ def test_load_by_path(tmp_path, as_path):
 def test_missing_path_is_named(tmp_path):
     missing = tmp_path / "missing.off"
     with pytest.raises(FileNotFoundError, match="missing.off"):
-        data.load_mesh(missing)
+        dirac.load_mesh(missing)
 
 
 @pytest.mark.parametrize("file, text", [("empty.obj", ""), ("words.obj", "not a mesh\n"),
@@ -143,20 +144,20 @@ def test_unreadable_file_raises_value_error(tmp_path, file, text):
     path = tmp_path / file
     path.write_text(text)
     with pytest.raises(ValueError, match=file):
-        data.load_mesh(path)
+        dirac.load_mesh(path)
 
 
 def test_every_registered_mesh_loads_with_its_counts():
     for name, source in data.registry().items():
         if name == "camel_gallop_01":
             continue
-        mesh = data.load_mesh(name)
+        mesh = dirac.load_mesh(name)
         assert (mesh.n_vertices, mesh.n_faces) == (source.vertices, source.faces), name
 
 
 def test_non_manifold_camel_is_rejected():
     with pytest.raises(ValueError, match="camel_gallop_01.off: non-manifold"):
-        data.load_mesh("camel_gallop_01")
+        dirac.load_mesh("camel_gallop_01")
 
 
 def test_cli_fetch_prints_one_line_per_mesh(capsys):

@@ -1,4 +1,5 @@
-"""Tests for dirac.descriptors: WKS and the Dirac kernel signature (Fig. 12)."""
+"""Tests for dirac.descriptors: the invariants of Thm 5.2, WKS and the Dirac
+kernel signature (Fig. 12)."""
 
 import numpy as np
 import pytest
@@ -6,10 +7,12 @@ import pytest
 import dirac
 from dirac import baselines as bl
 from dirac import descriptors as ds
+from dirac import quaternion as Q
 from dirac import shapes
-from dirac.applications import invariants
+from dirac.descriptors import invariants
 from dirac.baselines._common import vertex_mass
-from helpers import rigid
+from dirac.spectra import spectrum
+from helpers import axis_rotation, lumpy_sphere, rigid
 
 
 @pytest.fixture(scope="module")
@@ -61,15 +64,15 @@ def test_kernel_signature_validates():
 
 def test_dirac_signature_is_rigid_invariant(dirac_spectra):
     mesh, spec, turned, spec2 = dirac_spectra
-    s1 = ds.dirac_signature(spec, mesh, n_energies=30)
-    s2 = ds.dirac_signature(spec2, turned, n_energies=30)
+    s1 = ds.dirac_signature(mesh, spec, n_energies=30)
+    s2 = ds.dirac_signature(turned, spec2, n_energies=30)
     assert s1.shape == (mesh.n_faces, 90)
     assert np.allclose(s1, s2, atol=1e-8 * np.abs(s1).max())
-    norm = ds.dirac_signature(spec, mesh, 30, channels=("norm",))
+    norm = ds.dirac_signature(mesh, spec, n_energies=30, channels=("norm",))
     assert np.all(norm > 0)
     assert np.allclose(norm[:, :30], s1[:, :30])
     with pytest.raises(ValueError, match="channels"):
-        ds.dirac_signature(spec, mesh, 30, channels=("components",))
+        ds.dirac_signature(mesh, spec, n_energies=30, channels=("components",))
 
 
 def test_dirac_components_are_not_rigid_invariant(dirac_spectra):
@@ -81,6 +84,43 @@ def test_dirac_components_are_not_rigid_invariant(dirac_spectra):
     comp_sum2 = np.sum(spec2.phi, axis=-1)
     change = np.linalg.norm(comp_sum - comp_sum2) / np.linalg.norm(comp_sum)
     assert change > 0.1
-    a, b = invariants(spec.phi, mesh), invariants(spec2.phi, turned)
+    a, b = invariants(mesh, spec.phi), invariants(turned, spec2.phi)
     for name in ("norm", "cos_half_angle", "axis_normal"):
         assert np.allclose(getattr(a, name), getattr(b, name), atol=1e-8)
+
+
+# ----------------------------------------------------------------------
+# invariants (Thm 5.2)
+def test_invariants_of_a_known_spinor():
+    """phi_i = 2 (cos(a/2) + sin(a/2) n_i) on a closed mesh is canonical
+    (sum A_i n_i = 0), so |phi| = 2, cos(t/2) = cos(a/2), <u, n> = 1."""
+    m = shapes.icosphere(2)
+    a = 0.8
+    phi = 2 * Q.from_vector(np.sin(a / 2) * m.face_normals, np.cos(a / 2))
+    inv = invariants(m, phi)
+    assert np.allclose(inv.norm, 2, atol=1e-14)
+    assert np.allclose(inv.cos_half_angle, np.cos(a / 2), atol=1e-14)
+    assert np.allclose(inv.axis_normal, 1, atol=1e-12)
+
+
+def test_invariants_where_axis_is_undefined():
+    m = shapes.icosphere(1)
+    inv = invariants(m, np.tile([3.0, 0, 0, 0], (m.n_faces, 1)))
+    assert np.all(inv.axis_normal == 0) and np.allclose(inv.cos_half_angle, 1)
+
+
+def test_invariants_under_rigid_motion():
+    """Thm 5.2: cos(t/2) and <u, n> agree on a mesh and a rotated copy,
+    whatever the right factor q of the eigenvectors (phi -> phi q); a
+    quaternion component does not (Fig. 14)."""
+    m = lumpy_sphere()
+    R = axis_rotation([1.0, -2.0, 0.5], 0.7)
+    moved = m.with_vertices(m.vertices @ R.T + [0.5, 0.0, 1.0])
+    a, b = (spectrum(x, 2).phi for x in (m, moved))
+    q = np.array([0.3, -0.5, 0.2, 0.9])
+    b = Q.mul(b, q / np.linalg.norm(q))
+    ia, ib = invariants(m, a), invariants(moved, b)
+    for name in ("norm", "cos_half_angle", "axis_normal"):
+        assert np.allclose(getattr(ia, name), getattr(ib, name), atol=1e-6)
+    assert ia.norm.shape == (2, m.n_faces)
+    assert np.abs(a[..., 1] - b[..., 1]).max() > 0.1

@@ -1,12 +1,13 @@
 """The notebook runner behind ``make figures``."""
 
 import json
+import pathlib
 import sys
 
 import nbformat
 import pytest
 
-from dirac import figures
+from dirac.repro import figures, report
 
 RECORD = """\
 import json, os, pathlib, sys
@@ -25,10 +26,11 @@ def write_notebook(path, source):
 
 @pytest.fixture
 def repo(tmp_path, monkeypatch):
-    """A checkout with an empty notebooks/ and DIRAC_FIGURES_DIR set to out/."""
+    """A checkout with an empty notebooks/, as the working directory, and
+    DIRAC_FIGURES_DIR set to out/."""
     (tmp_path / "notebooks").mkdir()
     (tmp_path / "out").mkdir()
-    monkeypatch.setattr(figures, "REPO", tmp_path)
+    monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("DIRAC_FIGURES_DIR", str(tmp_path / "out"))
     return tmp_path
 
@@ -42,10 +44,10 @@ def test_no_notebooks_is_not_an_error(repo, capsys):
 def test_notebooks_selects_by_figure_key(repo):
     for stem in ["fig01_spectra", "fig10_quads", "sec54_tessellation"]:
         write_notebook(repo / "notebooks" / f"{stem}.ipynb", "")
-    assert [p.stem for p in figures.notebooks(["fig01", "sec54_tessellation"])] == [
+    assert [p.stem for p in figures.notebooks(repo / "notebooks", ["fig01", "sec54_tessellation"])] == [
         "fig01_spectra", "sec54_tessellation"]
-    assert [p.stem for p in figures.notebooks(["fig10_quads"])] == ["fig10_quads"]
-    assert len(figures.notebooks()) == 3
+    assert [p.stem for p in figures.notebooks(repo / "notebooks", ["fig10_quads"])] == ["fig10_quads"]
+    assert len(figures.notebooks(repo / "notebooks")) == 3
 
 
 def test_runs_all_reports_failures_and_leaves_notebooks_alone(repo, capsys):
@@ -68,12 +70,11 @@ def test_runs_all_reports_failures_and_leaves_notebooks_alone(repo, capsys):
 
 
 def test_write_report_lists_every_figure(tmp_path):
-    from dirac.report import Report
-    good = Report("fig02_willmore", title="Willmore energy")
+    good = report.Report("fig02_willmore", title="Willmore energy")
     good.add("W, sphere", 12.59, 12.60, 0.03)
     good.save(tmp_path)
     (tmp_path / "fig02_willmore.png").write_bytes(b"")
-    bad = Report("sec54_tessellation", title="Tessellations")
+    bad = report.Report("sec54_tessellation", title="Tessellations")
     bad.add("W, flipped", 16.35, 15.0, 0.1)
     bad.add("W, regular", 12.76, 12.74, 0.1)
     bad.save(tmp_path)
@@ -93,3 +94,22 @@ def test_write_report_lists_every_figure(tmp_path):
     assert "## fig02: Willmore energy" in body and "![fig02_willmore](fig02_willmore.png)" in body
     assert "## sec54_tessellation: Tessellations" in body and "| W, flipped" in body
     assert "total notebook run time 42 s" in head
+
+
+def test_runs_only_from_a_checkout(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert figures.main([]) == 2
+    assert "no notebooks directory" in capsys.readouterr().err
+
+
+def test_fast_run_never_writes_the_committed_figures(repo, monkeypatch, capsys):
+    """Without DIRAC_FIGURES_DIR a fast run writes into a temporary directory,
+    not into figures/ beside the notebooks, and says where."""
+    monkeypatch.delenv("DIRAC_FIGURES_DIR")
+    write_notebook(repo / "notebooks" / "fig03_ok.ipynb", RECORD)
+    assert figures.main(["--fast"]) == 0
+    assert not (repo / "figures").exists()
+    first = capsys.readouterr().out.splitlines()[0]
+    scratch = first.split("writing into ")[1]
+    assert "dirac-figures-fast-" in scratch
+    assert json.loads((pathlib.Path(scratch) / "fig03_ok.json").read_text())["fast"] == "1"

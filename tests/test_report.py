@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from dirac import report
-from dirac.report import Report
+from dirac.repro import report
+from dirac.repro.report import Report
 
 
 def test_holds_is_computed_from_the_tolerance():
@@ -151,41 +151,3 @@ def test_figures_dir(tmp_path, monkeypatch):
     (tmp_path / "notebooks").mkdir()
     monkeypatch.chdir(tmp_path / "notebooks")
     assert report.figures_dir().resolve() == (tmp_path / "figures").resolve()
-
-
-def test_weighted_correlation_known_values():
-    rng = np.random.default_rng(0)
-    x = rng.standard_normal(200)
-    assert report.weighted_correlation(x, 3 * x + 1) == pytest.approx(1.0)
-    assert report.weighted_correlation(x, -x) == pytest.approx(-1.0)
-    assert report.weighted_correlation(x, np.ones_like(x)) == 0.0
-    y = rng.standard_normal(200)
-    assert report.weighted_correlation(x, y) == pytest.approx(np.corrcoef(x, y)[0, 1])
-    # Spearman: invariant under monotone maps, equal to Pearson of the ranks
-    assert report.weighted_correlation(x, np.exp(5 * x), rank=True) == pytest.approx(1.0)
-    assert report.weighted_correlation(x, np.exp(5 * x)) < 0.9
-    ranks = lambda v: np.argsort(np.argsort(v)).astype(float)  # noqa: E731
-    assert report.weighted_correlation(x, y, rank=True) == pytest.approx(
-        np.corrcoef(ranks(x), ranks(y))[0, 1])
-    # ties share their average rank
-    assert report.weighted_correlation([1, 1, 2, 3], [0, 0, 1, 2], rank=True) == pytest.approx(1.0)
-
-
-def test_weighted_correlation_weights_are_multiplicities():
-    rng = np.random.default_rng(1)
-    x, y = rng.standard_normal(50), rng.standard_normal(50)
-    k = rng.integers(1, 4, 50)
-    direct = report.weighted_correlation(x, y, weights=k)
-    repeated = report.weighted_correlation(np.repeat(x, k), np.repeat(y, k))
-    assert direct == pytest.approx(repeated)
-    # a zero weight removes a point
-    w = np.ones(50)
-    w[0] = 0
-    assert report.weighted_correlation(x, y, w) == pytest.approx(
-        report.weighted_correlation(x[1:], y[1:]))
-    with pytest.raises(ValueError, match="non-negative"):
-        report.weighted_correlation(x, y, -w)
-    with pytest.raises(ValueError, match="same length"):
-        report.weighted_correlation(x, y[:-1])
-    with pytest.raises(ValueError, match="finite"):
-        report.weighted_correlation(np.r_[x[:-1], np.nan], y)

@@ -1,5 +1,5 @@
 """Bad input gives clear errors, nothing silently wrong (issue 9), and
-``dirac.repair`` (dirac/repair.py) makes broken meshes usable.
+``dirac.repair`` (dirac/mesh_repair.py) makes broken meshes usable.
 
 Already covered elsewhere and not repeated here:
 
@@ -13,7 +13,7 @@ Already covered elsewhere and not repeated here:
 * unreadable files, missing paths and unknown registry names:
   tests/test_data.py;
 * Dirac immersions of a torus or two components, fairing of two components:
-  tests/test_applications.py (test_dirac_immersion_needs_simple_connectivity);
+  tests/test_immersion.py (test_dirac_immersion_needs_simple_connectivity);
 * operators symmetric and W invariant under similarities of random spheres
   (hypothesis): tests/test_operators.py (test_random_spheres_under_similarities).
 
@@ -32,7 +32,7 @@ from hypothesis import strategies as st
 
 import dirac
 from dirac import shapes
-from dirac.repair import repair
+from dirac import repair
 
 
 def signed_volume(V, F):

@@ -1,5 +1,4 @@
-"""Tests for dirac.spin: Thms 4.1 and 4.2, positions, curvature painting and
-transfer, the associated family of minimal surfaces."""
+"""Tests for dirac.spin: Thms 4.1 and 4.2, the new positions."""
 
 import numpy as np
 import pytest
@@ -7,23 +6,15 @@ import scipy.linalg
 
 from dirac import quaternion as Q
 from dirac import shapes
-from dirac.applications import align
 from dirac.curvature import mean_curvature, net_mean_curvature
-from dirac.data import load_mesh
 from dirac.mesh import Mesh
 from dirac.operators import dirac_operator, mass_matrix
-from dirac.spin import (integrate_edges, minimal_family, paint_curvature,
-                        spin_edge_vectors, spin_transform, transfer_curvature,
-                        transfer_curvature_iterative)
+from dirac.spin import integrate_edges, spin_edge_vectors, spin_transform
+from helpers import ellipsoid
 
 
 # ----------------------------------------------------------------------
 # independent helpers
-def ellipsoid(level=1):
-    m = shapes.icosphere(level)
-    return m.with_vertices(m.vertices * [1.0, 1.3, 0.8])
-
-
 def identity(mesh):
     return np.tile([1.0, 0.0, 0.0, 0.0], (mesh.n_faces, 1))
 
@@ -38,14 +29,6 @@ def exact_face_solution(mesh, operator):
     return vectors[:, p].reshape(-1, 4), values[p] * mesh.face_areas
 
 
-def relative_mean_curvature(mesh, V):
-    """max |H_i| / perimeter_i over the faces with no boundary edge, of the
-    net with positions V and the normals of mesh."""
-    F = mesh.faces
-    perimeter = np.linalg.norm(V[np.roll(F, -1, axis=1)] - V[F], axis=2).sum(axis=1)
-    inner = np.setdiff1d(np.arange(mesh.n_faces), mesh.boundary_edge_faces)
-    H = net_mean_curvature(mesh, V, mesh.face_normals)
-    return np.max(np.abs(H / perimeter)[inner])
 
 
 # ----------------------------------------------------------------------
@@ -202,87 +185,3 @@ def test_degenerate_result_is_reported():
     phi, _ = exact_face_solution(m, "intrinsic")
     with pytest.raises(ValueError, match="degenerates faces"):
         spin_transform(m, phi)
-
-
-# ----------------------------------------------------------------------
-# curvature painting and transfer
-def test_paint_zero_extrinsic_is_identity():
-    m = ellipsoid(2)
-    assert align(paint_curvature(m, np.zeros(m.n_faces), "extrinsic"), m)[1] < 1e-10
-
-
-def test_paint_own_curvature_intrinsic_is_nearly_identity():
-    """rho = H: the sphere solves D phi = H phi up to discretisation."""
-    m = shapes.icosphere(3)
-    assert align(paint_curvature(m, mean_curvature(m)), m)[1] < 1e-4
-
-
-@pytest.mark.parametrize("operator", ["intrinsic", "extrinsic"])
-def test_transfer_to_itself(operator):
-    m = ellipsoid(2)
-    assert align(transfer_curvature(m, m, operator), m)[1] < 1e-3
-
-
-def test_transfer_needs_same_faces():
-    a, b = shapes.icosphere(1), shapes.icosphere(2)
-    with pytest.raises(ValueError, match="same faces"):
-        transfer_curvature(a, b)
-    with pytest.raises(ValueError, match="same faces"):
-        transfer_curvature_iterative(a, b, 2)
-    with pytest.raises(ValueError, match="step"):
-        transfer_curvature_iterative(a, a, 2, step=0)
-    with pytest.raises(ValueError, match="iterations"):
-        transfer_curvature_iterative(a, a, 0)
-
-
-def test_spot_transfer():
-    """Fig. 7: spot_sphere -> spot (RMS vertex error after similarity
-    alignment, relative to the bounding-box diagonal). The sphere is at
-    10.5 %; one solve reaches 7.5 % with either operator; the iterative
-    extrinsic transfer (steps of 0.3) improves at every step and is below
-    3 % after 10 steps (1.6 %; 1.0 % at its best, after about 20)."""
-    spot, sphere = load_mesh("spot"), load_mesh("spot_sphere")
-    start = align(sphere, spot)[1]
-    assert start == pytest.approx(0.1055, abs=1e-3)
-    for operator in ("intrinsic", "extrinsic"):
-        assert align(transfer_curvature(sphere, spot, operator), spot)[1] < 0.08
-    meshes = transfer_curvature_iterative(sphere, spot, 10, 0.3, progress=False)
-    errors = [align(x, spot)[1] for x in meshes]
-    assert len(meshes) == 11 and meshes[0] is sphere
-    assert np.all(np.diff(errors) < 0)
-    assert errors[-1] < 0.03
-
-
-# ----------------------------------------------------------------------
-# minimal surfaces
-def test_associated_family_of_catenoid():
-    """Fig. 3: phi(lambda) = cos lambda + sin lambda n applied to the
-    catenoid turns its edges by 2 lambda: lambda = -pi/4 is the helicoid,
-    pi/2 the point-reflected catenoid. All members are minimal as nets
-    (their normals are phi^-1 n phi = n, Eq. 16; the rebuilt triangles'
-    own normals differ by up to 4.5 degrees) and isometric up to O(theta^2)
-    in the edge lengths (|e~|^2 = |e|^2 + 4 H_ij^2 sin^2 2 lambda)."""
-    cat, hel = shapes.catenoid_patch(), shapes.helicoid_patch()
-    angles = [0.0, -np.pi / 8, -np.pi / 4, np.pi / 3, np.pi / 2]
-    family = minimal_family(cat, angles)
-    assert align(family[0], cat)[1] < 1e-12
-    assert align(family[2], hel)[1] < 2e-4
-    assert align(family[4].vertices, -cat.vertices)[1] < 1e-12
-    assert align(family[1], hel)[1] > 0.1
-    reference = relative_mean_curvature(cat, cat.vertices)
-    for member in family:
-        assert relative_mean_curvature(cat, member.vertices) < 1.5 * reference
-        ratio = member.edge_lengths / cat.edge_lengths
-        assert np.ptp(ratio) < 5e-3 * ratio.mean()
-
-
-def test_associated_family_with_given_phi():
-    """A given phi: the member at 0 is its spin transformation."""
-    m = ellipsoid(1)
-    phi = np.tile([0.6, 0.0, 0.8, 0.0], (m.n_faces, 1))
-    out = minimal_family(m, 0.0, phi=phi)
-    assert len(out) == 1
-    assert np.allclose(out[0].vertices, spin_transform(m, phi, "extrinsic").vertices,
-                       atol=1e-12)
-    with pytest.raises(ValueError, match="finite"):
-        minimal_family(m, [np.inf])

@@ -16,16 +16,17 @@ discretisation is implemented and how its units map to this package's.
 :func:`conformal_willmore_flow`     Crane, Pinkall, Schroeder 2013 (Fig. 15)
 :func:`laplace_spectrum`            cotangent Laplace-Beltrami (libigl)
                                     (Figs. 5, 12, 16)
+:func:`laplace_reconstruction`      ... its low-pass filter (Fig. 16)
 ==================================  ==========================================
 """
 
 from .cps11 import (baseline_spectrum, cps11_dirac, cps11_intrinsic, cps11_rho,
                     cps11_spin_transform)
 from .cps13 import conformal_willmore_flow, cps13_project
-from .laplace import laplace_spectrum
+from .laplace import laplace_reconstruction, laplace_spectrum
 from .ljc17 import ljc17_signature, relative_dirac, relative_dirac_spectrum
 
 __all__ = ["cps11_dirac", "cps11_intrinsic", "cps11_rho", "cps11_spin_transform",
            "baseline_spectrum", "relative_dirac", "relative_dirac_spectrum",
            "ljc17_signature", "conformal_willmore_flow", "cps13_project",
-           "laplace_spectrum"]
+           "laplace_spectrum", "laplace_reconstruction"]

@@ -1,4 +1,5 @@
-"""The cotangent Laplace-Beltrami operator and its spectrum (Figs. 5, 12, 16).
+"""The cotangent Laplace-Beltrami operator: its spectrum and its low-pass
+filter (Figs. 5, 12, 16).
 
 The scalar baseline: ``L u = lambda M u`` with L the cotangent Laplacian and
 M a lumped mass matrix, both from libigl (``igl.cotmatrix``,
@@ -13,7 +14,7 @@ import scipy.sparse.linalg as sla
 from ..checks import check_int, check_mesh
 from ._common import cotan_laplacian, vertex_mass
 
-__all__ = ["laplace_spectrum"]
+__all__ = ["laplace_spectrum", "laplace_reconstruction"]
 
 _DENSE_LIMIT = 600
 
@@ -73,3 +74,36 @@ def laplace_spectrum(mesh, k, mass="voronoi"):
         values, vectors = values[order], vectors[:, order]
     vectors = vectors / np.sqrt(np.einsum("i,ik,ik->k", m, vectors, vectors))
     return values, _canonical_signs(vectors)
+
+
+def laplace_reconstruction(mesh, k):
+    """Laplace-Beltrami low-pass filter (Vallet and Levy 2008; Fig. 16).
+
+    The vertex coordinates are projected on the first k eigenvectors of the
+    cotangent Laplacian with Voronoi mass (libigl; a polygon mesh uses its
+    fan triangulation), ``-L u = lambda M u``, M-orthonormal:
+    ``V_k = U U^T M V``.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    k : int, in [1, n - 1]
+
+    Returns
+    -------
+    Mesh
+        Same faces, projected positions (not rescaled).
+    """
+    check_mesh(mesh)
+    k = check_int("k", k, 1)
+    if k >= mesh.n_vertices:
+        raise ValueError(f"k must be smaller than the number of vertices "
+                         f"({mesh.n_vertices}), got {k}")
+    _, U = laplace_spectrum(mesh, k, mass="voronoi")
+    M = sp.diags(vertex_mass(mesh, "voronoi"))
+    V = mesh.vertices
+    try:
+        return mesh.with_vertices(U @ (U.T @ (M @ V)))
+    except ValueError as err:
+        raise ValueError(f"the projection on {k} eigenvectors degenerates faces ({err}); "
+                         "use a larger k (k <= 3 flattens any shape)") from None

@@ -1,4 +1,4 @@
-"""The test meshes of the paper's figures: a registry, a cache, a loader.
+"""The test meshes of the paper's figures: a registry and a cache.
 
 Every mesh is named in ``dirac/data/registry.csv``, installed with the
 package, by a file name, the URL of a byte-for-byte copy in a public
@@ -13,7 +13,8 @@ Every file is checked against its hash before use, wherever it was found,
 so a network is never needed when ``DIRAC_DATA_DIR`` holds the files.
 
 ``python -m dirac.data fetch [NAME ...]`` makes meshes available (all of
-them without names) and prints one line per mesh.
+them without names) and prints one line per mesh. :func:`dirac.load_mesh`
+reads a registered mesh by its name.
 """
 
 import argparse
@@ -24,13 +25,9 @@ from importlib import resources
 from pathlib import Path
 from typing import NamedTuple
 
-import igl
-import numpy as np
 import pooch
 
-from ..mesh import Mesh
-
-__all__ = ["MeshSource", "registry", "fetch", "fetch_all", "load_mesh"]
+__all__ = ["MeshSource", "registry", "fetch", "fetch_all"]
 
 
 class MeshSource(NamedTuple):
@@ -153,51 +150,6 @@ def fetch_all():
         Registry name to its verified file.
     """
     return {name: fetch(name) for name in registry()}
-
-
-def load_mesh(name_or_path):
-    """Read a mesh from a registry name or a file.
-
-    Parameters
-    ----------
-    name_or_path : str or os.PathLike
-        A registry name (``"spot"``, see :func:`registry`), fetched as in
-        :func:`fetch`; or the path of any triangle mesh file libigl reads
-        (obj, off, ply, stl, ...). A string with neither a directory nor a
-        suffix is taken as a name.
-
-    Returns
-    -------
-    Mesh
-        The validated mesh: vertices (n, 3) float64, faces (m, 3) int64.
-
-    Raises
-    ------
-    ValueError
-        For an unknown name, a hash mismatch, a file libigl cannot read or
-        that holds no faces, or a mesh that :class:`Mesh` rejects (the
-        registered ``camel_gallop_01`` is not edge-manifold and raises).
-    FileNotFoundError
-        If a path does not exist.
-    ConnectionError
-        If a registered file is nowhere on disk and cannot be downloaded.
-    """
-    if isinstance(name_or_path, str) and Path(name_or_path).stem == name_or_path:
-        path = fetch(name_or_path)
-    else:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise FileNotFoundError(f"no mesh file at {path}")
-    try:
-        V, F = igl.read_triangle_mesh(str(path))
-    except RuntimeError as err:
-        raise ValueError(f"libigl cannot read a mesh from {path}: {err}") from err
-    if F.size == 0:
-        raise ValueError(f"{path} holds no faces (empty or not a mesh file)")
-    try:
-        return Mesh(V.astype(np.float64), F.astype(np.int64))
-    except ValueError as err:
-        raise ValueError(f"{path}: {err}") from err
 
 
 def main(argv=None):

@@ -1,33 +1,37 @@
-"""Run the figure notebooks: ``python -m dirac.figures [--fast] [--only fig07 ...]``.
+"""Run the figure notebooks: ``python -m dirac.repro [--fast] [--only fig07 ...]``.
 
-Executes every ``notebooks/*.ipynb`` of the source checkout with nbclient
-(kernel ``python3``, i.e. the Python running this module; working
-directory ``notebooks/``), one after the other, and prints one line per
-notebook with its run time. The notebooks write their PNG and JSON into
-``DIRAC_FIGURES_DIR`` (default ``figures/``); the notebook files themselves
-are only read, so they stay without outputs. Run times go to
+Executes every ``*.ipynb`` of the notebooks directory (``--notebooks``,
+default ``notebooks/`` in the working directory, i.e. a checkout's root)
+with nbclient (kernel ``python3``, i.e. the Python running this module;
+working directory the notebooks directory), one after the other, and prints
+one line per notebook with its run time. The notebooks write their PNG and
+JSON into the figures directory (``--figures``, else ``DIRAC_FIGURES_DIR``,
+else ``figures/`` beside the notebooks directory); the notebook files
+themselves are only read, so they stay without outputs. Run times go to
 ``runtimes.json`` and a summary to ``README.md`` in the same directory.
 
 ``--fast`` sets ``DIRAC_FAST=1`` (the small setting of ``make test``);
 without it the notebooks run at the paper's resolution (``make figures``).
-The exit status is 1 if any notebook failed; the others still run.
+A fast run never writes into the committed figures: without ``--figures``
+or ``DIRAC_FIGURES_DIR`` it writes into a new temporary directory and says
+where. The exit status is 1 if any notebook failed; the others still run.
 """
 
 import argparse
 import json
 import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 import nbformat
 from nbclient import NotebookClient
 
-from .report import figures_dir
+from .report import Report
 
 __all__ = ["EXPECTED", "notebooks", "run_notebook", "write_report", "main"]
 
-REPO = Path(__file__).resolve().parents[1]
 EXPECTED = [f"fig{n:02d}" for n in range(1, 18)] + ["sec54_tessellation"]
 """Figure keys of the paper: Figs. 1-17 and the inset of Sec. 5.4."""
 
@@ -44,11 +48,13 @@ def _read_runtimes(figures):
     return json.loads(path.read_text()) if path.exists() else {}
 
 
-def notebooks(only=()):
+def notebooks(directory, only=()):
     """The figure notebooks, sorted by name.
 
     Parameters
     ----------
+    directory : str or os.PathLike
+        The notebooks directory.
     only : sequence of str
         Figure keys (``"fig07"``, ``"sec54_tessellation"``) or notebook
         stems to keep; empty keeps all.
@@ -57,7 +63,7 @@ def notebooks(only=()):
     -------
     list of pathlib.Path
     """
-    found = sorted((REPO / "notebooks").glob("*.ipynb"))
+    found = sorted(Path(directory).glob("*.ipynb"))
     return [p for p in found if not only or p.stem in only or _key(p.stem) in only]
 
 
@@ -97,8 +103,6 @@ def write_report(figures):
     figures : pathlib.Path
         The figures directory.
     """
-    from .report import Report
-
     runtimes = _read_runtimes(figures)
     found = {_key(p.stem): p for p in sorted(figures.glob("*.json"))}
     summary = ["| figure | status | reason | run time |", "|---|---|---|---|"]
@@ -127,7 +131,7 @@ def write_report(figures):
                         f"Numbers: [{found[key].name}]({found[key].name}).\n\n{table}\n")
     total = sum(r["seconds"] for r in runtimes.values())
     text = ("# Figures of Ye et al. 2018, reproduced\n\n"
-            "Written by `make figures` (`python -m dirac.figures`) from the notebooks' "
+            "Written by `make figures` (`python -m dirac.repro`) from the notebooks' "
             f"JSON files; total notebook run time {total:.0f} s.\n\n"
             + "\n".join(summary) + "\n\n" + "\n".join(sections))
     (figures / "README.md").write_text(text)
@@ -142,22 +146,37 @@ def main(argv=None):
         Exit status: 0 if every notebook ran, 1 if one failed, 2 if
         ``--only`` matched no notebook.
     """
-    parser = argparse.ArgumentParser(prog="python -m dirac.figures",
+    parser = argparse.ArgumentParser(prog="python -m dirac.repro",
                                      description=__doc__.split("\n")[0])
     parser.add_argument("--fast", action="store_true", help="small setting (DIRAC_FAST=1)")
     parser.add_argument("--only", nargs="+", default=(), metavar="KEY",
                         help="figure keys or notebook stems to run, e.g. fig07")
+    parser.add_argument("--notebooks", default="notebooks", metavar="DIR",
+                        help="the notebooks directory (default: notebooks/ here)")
+    parser.add_argument("--figures", metavar="DIR",
+                        help="where the figures go (default: DIRAC_FIGURES_DIR, else "
+                             "figures/ beside the notebooks; a fast run: a new "
+                             "temporary directory)")
     args = parser.parse_args(argv)
 
-    paths = notebooks(args.only)
+    source = Path(args.notebooks).resolve()
+    if not source.is_dir():
+        print(f"no notebooks directory {source}: run from the root of a checkout of "
+              "dirac or pass --notebooks DIR", file=sys.stderr)
+        return 2
+    paths = notebooks(source, args.only)
     if not paths:
         if args.only:
             print(f"no notebook matches {' '.join(args.only)}", file=sys.stderr)
             return 2
-        print("no notebooks yet in notebooks/: nothing to run")
+        print(f"no notebooks yet in {source}: nothing to run")
         return 0
 
-    figures = figures_dir(REPO / "figures")
+    figures = args.figures or os.environ.get("DIRAC_FIGURES_DIR")
+    if not figures and args.fast:
+        figures = tempfile.mkdtemp(prefix="dirac-figures-fast-")
+    figures = Path(figures or source.parent / "figures").resolve()
+    figures.mkdir(parents=True, exist_ok=True)
     env = {k: v for k, v in os.environ.items() if k != "DIRAC_FAST"}
     env["DIRAC_FIGURES_DIR"] = str(figures)
     # one BLAS thread: sparse solves on 2 cores only oversubscribe with more
@@ -191,7 +210,3 @@ def main(argv=None):
     print(f"total {total:.1f} s; {len(paths) - len(failed)} ran, {len(failed)} failed"
           + (f": {', '.join(failed)}" if failed else ""))
     return 1 if failed else 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

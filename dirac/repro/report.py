@@ -20,7 +20,7 @@ shown (and makes the status "partly"), but not asserted. Context that is no
 claim (a setting, an observation) goes in with :meth:`Report.info`.
 
 :func:`fast` and :func:`figures_dir` read the environment variables of the
-notebook runner (:mod:`dirac.figures`): ``DIRAC_FAST`` selects the small
+notebook runner (:mod:`dirac.repro.figures`): ``DIRAC_FAST`` selects the small
 setting, ``DIRAC_FIGURES_DIR`` the output directory.
 """
 
@@ -33,9 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .checks import check_int
+from ..checks import check_int
 
-__all__ = ["Row", "Report", "fast", "figures_dir", "weighted_correlation"]
+__all__ = ["Row", "Report", "fast", "figures_dir"]
 
 DIGITS = 6
 """Significant digits of the floats written to JSON and shown in tables."""
@@ -44,7 +44,7 @@ DIGITS = 6
 def fast():
     """True if ``DIRAC_FAST`` is set to anything but ``""`` or ``"0"``.
 
-    The notebooks' small setting (``make test``, ``python -m dirac.figures
+    The notebooks' small setting (``make test``, ``python -m dirac.repro
     --fast``); unset, they run at the paper's resolution.
     """
     return os.environ.get("DIRAC_FAST", "").strip() not in ("", "0")
@@ -323,55 +323,3 @@ def _json_ready(x, digits=DIGITS):
     if isinstance(x, (list, tuple)) or (isinstance(x, np.ndarray) and x.ndim > 0):
         return [_json_ready(v, digits) for v in x]
     return _value(x, "a parameter", digits)
-
-
-def weighted_correlation(x, y, weights=None, rank=False):
-    """Pearson (or Spearman) correlation of two samples, with weights.
-
-    Used to quantify claims such as "|phi| is small where the Gaussian
-    curvature is large" (Fig. 1) as one number in [-1, 1].
-
-    Parameters
-    ----------
-    x, y : (m,) array_like of float
-        Per-face (or per-vertex) values.
-    weights : (m,) array_like of float, optional
-        Non-negative weights, e.g. face areas; uniform by default.
-    rank : bool
-        If True, correlate the ranks (average ranks for ties; the ranks
-        themselves are unweighted, the correlation of the ranks is
-        weighted): Spearman's rho, insensitive to monotone rescaling and
-        outliers.
-
-    Returns
-    -------
-    float
-        The weighted correlation; 0 if either sample is constant.
-    """
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if x.ndim != 1 or x.shape != y.shape:
-        raise ValueError(f"x and y must be 1-d of the same length, got {x.shape} and {y.shape}")
-    w = np.ones_like(x) if weights is None else np.asarray(weights, dtype=float)
-    if w.shape != x.shape or np.any(w < 0) or not np.any(w > 0):
-        raise ValueError("weights must be non-negative, not all zero, one per value")
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and np.all(np.isfinite(w))):
-        raise ValueError("x, y and weights must be finite")
-    if rank:
-        x, y = _ranks(x), _ranks(y)
-    w = w / w.sum()
-    dx, dy = x - w @ x, y - w @ y
-    sxy, sxx, syy = w @ (dx * dy), w @ (dx * dx), w @ (dy * dy)
-    if sxx <= 0 or syy <= 0:
-        return 0.0
-    return float(np.clip(sxy / np.sqrt(sxx * syy), -1.0, 1.0))
-
-
-def _ranks(x):
-    """Ranks 0..m-1, ties sharing their average rank."""
-    order = np.argsort(x, kind="stable")
-    ranks = np.empty(x.size)
-    ranks[order] = np.arange(x.size)
-    _, inverse, counts = np.unique(x, return_inverse=True, return_counts=True)
-    sums = np.bincount(inverse, weights=ranks)
-    return sums[inverse] / counts[inverse]

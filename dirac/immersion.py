@@ -1,0 +1,178 @@
+"""Dirac immersions, fast fairing and spectral reconstruction (Secs. 5.3, 5.5).
+
+* :func:`dirac_immersion`: the spin transformation by an eigenfunction of
+  the intrinsic operator (Sec. 5.3, Figs. 8, 9, 11).
+* :func:`fair`: repeated first Dirac immersions (Sec. 5.3, Fig. 15).
+* :func:`spectral_reconstruction`: the close-to-conformal low-pass filter
+  with Dirac eigenfunctions (Sec. 5.5, Fig. 16); its Laplace counterpart is
+  :func:`dirac.baselines.laplace_reconstruction`.
+"""
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from . import quaternion as Q
+from .checks import check_int, check_mesh
+from .spectra import resolve_method, spectrum
+from .spin import spin_transform
+
+__all__ = ["dirac_immersion", "fair", "spectral_reconstruction"]
+
+
+# ----------------------------------------------------------------------
+# validation
+def _check_immersable(mesh):
+    """Dirac immersions need a simply connected mesh (Sec. 5.3)."""
+    check_mesh(mesh)
+    if mesh.n_components != 1:
+        raise ValueError(
+            f"the mesh has {mesh.n_components} connected components; a Dirac "
+            "immersion is defined for a simply connected surface (one closed "
+            "genus-0 component or one disk): transform each component separately")
+    if not mesh.is_simply_connected:
+        raise ValueError(
+            f"the mesh is not simply connected (genus {mesh.genus}, "
+            f"{mesh.n_boundary_loops} boundary loops): the spin transformation of "
+            "a Dirac eigenfunction then only immerses its universal cover and "
+            "does not close up; Dirac immersions need a closed genus-0 mesh or a disk")
+
+
+# ----------------------------------------------------------------------
+# Dirac immersions and fairing (Sec. 5.3)
+def _positive_eigenfunction(mesh, k, method, averaging):
+    """Face eigenfunction of the k-th smallest positive eigenvalue of the
+    intrinsic operator, counted with multiplicity."""
+    method = resolve_method(mesh, method)
+    limit = (mesh.n_vertices if method == "vertex" else mesh.n_faces) // 2
+    wanted = min(2 * k, limit)
+    while True:
+        s = spectrum(mesh, wanted, "intrinsic", method, averaging=averaging)
+        positive = np.flatnonzero(s.values > 0)
+        if positive.size >= k:
+            return s.phi[positive[k - 1]]
+        if wanted == limit:
+            raise ValueError(f"the intrinsic operator has only {positive.size} positive "
+                             f"eigenvalues on this mesh, k={k} requested")
+        wanted = min(2 * wanted, limit)
+
+
+def dirac_immersion(mesh, k=1, method="vertex", averaging="plain"):
+    """The k-th Dirac immersion (Sec. 5.3, Figs. 8, 9, 11).
+
+    The spin transformation (Eq. 21) by the eigenfunction of the k-th
+    smallest positive eigenvalue lambda_k (counted with quaternionic
+    multiplicity) of the intrinsic Dirac operator: a conformal immersion
+    with integrated mean curvature ``lambda_k A_i |phi_i|^2`` (Eq. 23, as
+    far as phi solves ``D phi = lambda_k M phi`` at the faces).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Simply connected: one closed genus-0 component, or one disk.
+    k : int, >= 1
+    method : {"vertex", "face", "auto"}
+        Eq. 26 (default) or Eq. 25 ("auto": Eq. 26 on closed meshes, Eq. 25
+        on disks). Neither is satisfactory on a disk: the
+        vertex problem has no boundary condition
+        (:class:`dirac.spectra.IllPosedWarning`) and its immersions do not
+        close up (least-squares residual ~0.2 on ``folded_plane``), while the
+        face problem's eigenfunctions are not smooth (on the triangulated
+        grid, whose faces form a bipartite graph, every one collapses the
+        grid to a segment, and the spin transformation raises).
+    averaging : {"plain", "covariant"}
+        Vertex-to-face averaging of Eq. 26; "covariant" (the authors' code)
+        keeps the immersions of the isometric folded grids of Fig. 11 equal
+        up to a rigid motion (to round-off), "plain" does not (they differ
+        by 2-5 %).
+
+    Returns
+    -------
+    Mesh
+        Same faces, centred, with the input's total area.
+
+    Raises
+    ------
+    ValueError
+        For meshes that are not simply connected (several components, a
+        torus, an annulus), saying why, or if the transformation
+        degenerates faces.
+    """
+    k = check_int("k", k, 1)
+    _check_immersable(mesh)
+    return spin_transform(mesh, _positive_eigenfunction(mesh, k, method, averaging),
+                          "intrinsic")
+
+
+def fair(mesh, iterations, progress=True, method="vertex", averaging="plain"):
+    """Fast fairing (Sec. 5.3, Fig. 15): repeated first Dirac immersions.
+
+    Each iteration replaces the mesh by its first Dirac immersion
+    (:func:`dirac_immersion`, k = 1) and rebuilds the operator. By Thm 5.1
+    the Willmore energy does not increase (in the smooth setting); it tends
+    to 4 pi, the round sphere.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Simply connected.
+    iterations : int, >= 1
+    progress : bool
+        Show a tqdm progress bar.
+    method, averaging : str
+        As in :func:`dirac_immersion`.
+
+    Returns
+    -------
+    list of Mesh
+        ``iterations + 1`` meshes: the input, then each iterate (centred,
+        with the input's total area).
+    """
+    iterations = check_int("iterations", iterations, 1)
+    _check_immersable(mesh)
+    meshes = [mesh]
+    for _ in tqdm(range(iterations), desc="fast fairing", disable=not progress):
+        meshes.append(dirac_immersion(meshes[-1], 1, method, averaging))
+    return meshes
+
+
+# ----------------------------------------------------------------------
+# spectral decompositions (Sec. 5.5)
+def spectral_reconstruction(mesh, k, method="vertex", averaging="plain"):
+    """Close-to-conformal low-pass filter with Dirac eigenfunctions (Fig. 16).
+
+    The identity spinor phi = 1 is projected on the span of the k
+    eigenfunctions phi_p of smallest |lambda| of the intrinsic operator
+    (:func:`dirac.spectra.spectrum`, both signs, counted with quaternionic
+    multiplicity) with quaternionic coefficients acting on the right,
+    ``psi = sum_p phi_p c_p``, orthogonally for the face mass
+    ``<a, b> = sum_i A_i conj(a_i) b_i``; psi is applied as a spin
+    transformation (Eq. 21). For M-orthonormal phi_p this is
+    ``c_p = sum_i A_i conj(phi_p,i)``; the eigenfunctions of Eq. 26 are
+    orthonormal for its right-hand side rather than for M, so the
+    projection solves the (4k x 4k real) least-squares problem instead.
+    k = 1 gives a Dirac immersion.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    k : int, >= 1
+        Number of eigenfunctions (the paper's Fig. 16 uses 1, 20, 100, 200).
+    method, averaging : str
+        As in :func:`dirac.spectra.spectrum`.
+
+    Returns
+    -------
+    Mesh
+        Same faces, centred, with the input's total area.
+    """
+    check_mesh(mesh)
+    k = check_int("k", k, 1)
+    phi = spectrum(mesh, k, "intrinsic", method, averaging=averaging).phi
+    units = np.eye(4)
+    basis = Q.mul(phi[:, None], units[None, :, None, :])        # (k, 4, m, 4)
+    weight = np.sqrt(mesh.face_areas)[:, None]
+    X = (basis * weight).reshape(4 * k, -1).T                  # (4m, 4k)
+    one = np.tile(units[0], (mesh.n_faces, 1))
+    c = np.linalg.lstsq(X, (one * weight).ravel(), rcond=None)[0]
+    psi = np.tensordot(c, basis.reshape(4 * k, mesh.n_faces, 4), axes=1)
+    return spin_transform(mesh, psi, "intrinsic")

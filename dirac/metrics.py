@@ -1,0 +1,170 @@
+"""Measures that compare shapes and samples (Secs. 5.4-5.6).
+
+* :func:`quasi_conformal_error`, :func:`mean_quasi_conformal_error`: how far
+  a map between two meshes with the same faces is from conformal (Sec. 5.6,
+  Figs. 13, 16, 17).
+* :func:`align`: the similarity (Procrustes) alignment used by every
+  comparison of shapes.
+* :func:`weighted_correlation`: a weighted Pearson or Spearman correlation,
+  for claims such as "|phi| is small where the Gaussian curvature is large"
+  (Fig. 1).
+"""
+
+import numpy as np
+
+from .checks import check_same_faces
+from .mesh import Mesh
+
+__all__ = ["quasi_conformal_error", "mean_quasi_conformal_error", "align",
+           "weighted_correlation"]
+
+
+def _face_coordinates(mesh):
+    """(C, 2) coordinates of every corner relative to its face's centroid, in
+    an orthonormal frame of the face's plane (first edge, normal x edge)."""
+    start = np.concatenate([[0], np.cumsum(mesh.face_sizes)[:-1]])
+    V, c = mesh.vertices, mesh.corners
+    first = V[c[mesh.corner_next[start]]] - V[c[start]]
+    n = mesh.face_normals
+    t1 = first - np.sum(first * n, axis=1, keepdims=True) * n
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    t2 = np.cross(n, t1)
+    f = mesh.corner_faces
+    x = V[c] - mesh.face_centroids[f]
+    return np.stack([np.sum(x * t1[f], axis=1), np.sum(x * t2[f], axis=1)], axis=1)
+
+
+def quasi_conformal_error(mesh_a, mesh_b):
+    """Per-face quasi-conformal error of the map taking mesh_a to mesh_b.
+
+    Q_i = sigma_max / sigma_min of the linear map between the faces
+    (Sec. 5.6, after Sander et al. 2001): 1 for a rotation with uniform
+    scaling. Each face is expressed in an orthonormal frame of its plane
+    (the plane of its vector area); the 2x2 map J minimises
+    ``sum_c |J p_c - q_c|^2`` over the corners' centroid-relative
+    coordinates p_c (mesh_a) and q_c (mesh_b). For triangles J is exact;
+    for polygons it is the least-squares affine fit (non-planar corners are
+    projected to the face plane).
+
+    Parameters
+    ----------
+    mesh_a, mesh_b : Mesh
+        Same faces.
+
+    Returns
+    -------
+    (m,) float array, >= 1 (dimensionless).
+    """
+    check_same_faces(mesh_a, mesh_b)
+    p, q = _face_coordinates(mesh_a), _face_coordinates(mesh_b)
+    f = mesh_a.corner_faces
+    qp = np.zeros((mesh_a.n_faces, 2, 2))
+    pp = np.zeros((mesh_a.n_faces, 2, 2))
+    np.add.at(qp, f, q[:, :, None] * p[:, None, :])
+    np.add.at(pp, f, p[:, :, None] * p[:, None, :])
+    J = qp @ np.linalg.inv(pp)
+    s = np.linalg.svd(J, compute_uv=False)
+    return s[:, 0] / s[:, 1]
+
+
+def mean_quasi_conformal_error(mesh_a, mesh_b):
+    """Area-weighted mean of :func:`quasi_conformal_error`, weights the face
+    areas of mesh_a (Sec. 5.6; the Q printed in Figs. 13, 16).
+
+    Returns
+    -------
+    float, >= 1.
+    """
+    err = quasi_conformal_error(mesh_a, mesh_b)
+    return float(np.sum(mesh_a.face_areas * err) / mesh_a.total_area)
+
+
+def align(mesh_a, mesh_b):
+    """Similarity (Procrustes) alignment of mesh_a onto mesh_b.
+
+    The rotation (proper, no reflection), uniform scale and translation
+    minimising ``sum_v |s R a_v + t - b_v|^2`` (Umeyama 1991), for meshes
+    with corresponding vertices.
+
+    Parameters
+    ----------
+    mesh_a, mesh_b : Mesh or (n, 3) array_like
+        Vertex positions in correspondence (same n).
+
+    Returns
+    -------
+    V : (n, 3) float array
+        The aligned positions of mesh_a (``mesh_a.with_vertices(V)`` for a
+        mesh).
+    error : float
+        RMS distance between V and mesh_b divided by the length of the
+        diagonal of mesh_b's bounding box (dimensionless; multiply by that
+        diagonal for a length).
+    """
+    A, B = (np.asarray(x.vertices if isinstance(x, Mesh) else x, dtype=float)
+            for x in (mesh_a, mesh_b))
+    if A.ndim != 2 or A.shape[1] != 3 or A.shape != B.shape:
+        raise ValueError(f"mesh_a and mesh_b need the same number of vertices, (n, 3) "
+                         f"each; got {A.shape} and {B.shape}")
+    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+        raise ValueError("vertex positions must be finite")
+    a, b = A - A.mean(axis=0), B - B.mean(axis=0)
+    U, S, Wt = np.linalg.svd(b.T @ a)
+    d = np.array([1.0, 1.0, np.sign(np.linalg.det(U @ Wt))])
+    R = (U * d) @ Wt
+    scale = np.sum(S * d) / np.sum(a * a)
+    V = scale * a @ R.T + B.mean(axis=0)
+    error = np.sqrt(np.mean(np.sum((V - B) ** 2, axis=1))) / np.linalg.norm(np.ptp(B, axis=0))
+    return V, float(error)
+
+
+def weighted_correlation(x, y, weights=None, rank=False):
+    """Pearson (or Spearman) correlation of two samples, with weights.
+
+    Used to quantify claims such as "|phi| is small where the Gaussian
+    curvature is large" (Fig. 1) as one number in [-1, 1].
+
+    Parameters
+    ----------
+    x, y : (m,) array_like of float
+        Per-face (or per-vertex) values.
+    weights : (m,) array_like of float, optional
+        Non-negative weights, e.g. face areas; uniform by default.
+    rank : bool
+        If True, correlate the ranks (average ranks for ties; the ranks
+        themselves are unweighted, the correlation of the ranks is
+        weighted): Spearman's rho, insensitive to monotone rescaling and
+        outliers.
+
+    Returns
+    -------
+    float
+        The weighted correlation; 0 if either sample is constant.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if x.ndim != 1 or x.shape != y.shape:
+        raise ValueError(f"x and y must be 1-d of the same length, got {x.shape} and {y.shape}")
+    w = np.ones_like(x) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != x.shape or np.any(w < 0) or not np.any(w > 0):
+        raise ValueError("weights must be non-negative, not all zero, one per value")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and np.all(np.isfinite(w))):
+        raise ValueError("x, y and weights must be finite")
+    if rank:
+        x, y = _ranks(x), _ranks(y)
+    w = w / w.sum()
+    dx, dy = x - w @ x, y - w @ y
+    sxy, sxx, syy = w @ (dx * dy), w @ (dx * dx), w @ (dy * dy)
+    if sxx <= 0 or syy <= 0:
+        return 0.0
+    return float(np.clip(sxy / np.sqrt(sxx * syy), -1.0, 1.0))
+
+
+def _ranks(x):
+    """Ranks 0..m-1, ties sharing their average rank."""
+    order = np.argsort(x, kind="stable")
+    ranks = np.empty(x.size)
+    ranks[order] = np.arange(x.size)
+    _, inverse, counts = np.unique(x, return_inverse=True, return_counts=True)
+    sums = np.bincount(inverse, weights=ranks)
+    return sums[inverse] / counts[inverse]

@@ -1,0 +1,125 @@
+"""Tests for dirac.immersion: Dirac immersions, fast fairing, spectral
+reconstruction (Secs. 5.3, 5.5)."""
+
+import numpy as np
+import pytest
+
+from dirac import shapes
+from dirac.baselines import laplace_reconstruction
+from dirac.curvature import willmore_energy
+from dirac.immersion import dirac_immersion, fair, spectral_reconstruction
+from dirac.io import load_mesh
+from dirac.mesh import Mesh
+from dirac.metrics import align, mean_quasi_conformal_error
+from dirac.spectra import spectrum
+from dirac.spin import integrate_edges, spin_edge_vectors
+from helpers import axis_rotation, lumpy_sphere
+
+R = axis_rotation([1.0, -2.0, 0.5], 0.7)
+
+
+# ----------------------------------------------------------------------
+# Dirac immersions (Sec. 5.3)
+def test_first_dirac_immersion_of_sphere_is_round():
+    m = shapes.icosphere(3)
+    x = dirac_immersion(m)
+    assert align(x, m)[1] < 1e-3
+    assert willmore_energy(x) == pytest.approx(4 * np.pi, rel=5e-3)
+    assert x.total_area == pytest.approx(m.total_area, rel=1e-12)
+
+
+def test_dirac_immersion_is_rigid_motion_covariant():
+    m = lumpy_sphere()
+    moved = m.with_vertices(3.0 * m.vertices @ R.T + [1.0, 2.0, -1.0])
+    a, b = dirac_immersion(m), dirac_immersion(moved)
+    assert align(a, b)[1] < 1e-6
+    assert align(a, m)[1] > 1e-3
+
+
+def test_folded_plane_immersions_agree():
+    """Fig. 11, Thm 4.3, with the face problem (Eq. 25): the spin
+    transformations of the flat and the folded grid by their first
+    eigenfunctions agree up to a rigid motion and close to round-off. (On
+    this grid the result is a segment, see test_spin: checked on the
+    positions.)"""
+    flat, folded = shapes.folded_plane(n=7, folds=0), shapes.folded_plane(n=7, folds=2)
+    positions = []
+    for m in (flat, folded):
+        s = spectrum(m, 2, method="face")
+        phi = s.phi[int(np.flatnonzero(s.values > 0)[0])]
+        V, residual = integrate_edges(m, spin_edge_vectors(m, phi))
+        assert residual < 1e-12
+        positions.append(V)
+    assert align(*positions)[1] < 1e-6
+
+
+@pytest.mark.filterwarnings("ignore:the vertex-averaged problem")
+def test_folded_plane_immersions_agree_with_covariant_averaging():
+    """Fig. 11 with the vertex problem (Eq. 26) and the covariant averaging
+    of the authors' code: the immersions of the flat and folded grids agree
+    (to 1e-15 measured), although they do not close up (residual ~0.2)."""
+    flat, folded = shapes.folded_plane(n=9, folds=0), shapes.folded_plane(n=9, folds=2)
+    a, b = (dirac_immersion(m, averaging="covariant") for m in (flat, folded))
+    assert align(a, b)[1] < 1e-6
+    assert align(a, flat)[1] > 0.01
+
+
+def test_dirac_immersion_k():
+    m = lumpy_sphere()
+    s = spectrum(m, 6)
+    positive = np.flatnonzero(s.values > 0)
+    assert positive.size >= 2
+    second = dirac_immersion(m, 2)
+    assert align(second, dirac_immersion(m, 1))[1] > 0.01
+    with pytest.raises(ValueError, match="k must be"):
+        dirac_immersion(m, 0)
+
+
+def test_dirac_immersion_needs_simple_connectivity():
+    with pytest.raises(ValueError, match=r"not simply connected \(genus 1"):
+        dirac_immersion(shapes.torus(n_major=12, n_minor=6))
+    a, b = shapes.icosphere(1), shapes.icosphere(1)
+    two = Mesh(np.concatenate([a.vertices, b.vertices + 3.0]),
+               np.concatenate([a.faces, b.faces + a.n_vertices]))
+    with pytest.raises(ValueError, match="2 connected components"):
+        dirac_immersion(two)
+    with pytest.raises(ValueError, match="2 connected components"):
+        fair(two, 1)
+    with pytest.raises(TypeError, match="dirac.Mesh"):
+        dirac_immersion(a.vertices)
+
+
+# ----------------------------------------------------------------------
+# fast fairing (Fig. 15, Thm 5.1)
+def test_fairing_spot():
+    """W = 151.56 falls at each of the first five iterations (151.56, 20.66,
+    13.91, 13.28, 13.16, 13.11) and is below 13.5 after ten (13.20; it rises
+    slowly after the sixth, 13.10 at its lowest); spot_sphere has 12.73."""
+    spot = load_mesh("spot")
+    W = [willmore_energy(x) for x in fair(spot, 10, progress=False)]
+    assert W[0] == pytest.approx(151.56, abs=0.01)
+    assert np.all(np.diff(W[:6]) < 0)
+    assert W[-1] < 13.5
+
+
+def test_fairing_round_sphere_stays():
+    m = shapes.icosphere(4)
+    meshes = fair(m, 2, progress=False)
+    assert len(meshes) == 3 and meshes[0] is m
+    W0 = willmore_energy(m)
+    for x in meshes[1:]:
+        assert willmore_energy(x) == pytest.approx(W0, rel=1e-2)
+
+
+# ----------------------------------------------------------------------
+# spectral reconstructions (Sec. 5.5, Fig. 16)
+def test_dirac_reconstruction_improves_with_k():
+    """1.9 % -> 0.4 % (RMS / diagonal) from k = 1 to 80 on the lumpy sphere,
+    with a quasi-conformal error below that of the Laplace reconstruction."""
+    m = lumpy_sphere()
+    errors = [align(spectral_reconstruction(m, k), m)[1] for k in (1, 8, 80)]
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 0.006
+    dirac = mean_quasi_conformal_error(m, spectral_reconstruction(m, 32))
+    laplace = mean_quasi_conformal_error(m, laplace_reconstruction(m, 32))
+    assert dirac < laplace

@@ -1,0 +1,103 @@
+"""Tests for dirac.metrics: quasi-conformal error, alignment, correlation."""
+
+import numpy as np
+import pytest
+
+from dirac import shapes
+from dirac.mesh import Mesh
+from dirac.metrics import (align, mean_quasi_conformal_error, quasi_conformal_error,
+                           weighted_correlation)
+from helpers import axis_rotation, lumpy_sphere
+
+R = axis_rotation([1.0, -2.0, 0.5], 0.7)
+
+
+# ----------------------------------------------------------------------
+# quasi-conformal error (Sec. 5.6)
+def test_quasi_conformal_error_of_similarity_is_one():
+    for m in (shapes.icosphere(2), shapes.uv_sphere(6, 10, quads=True)):
+        moved = m.with_vertices(2.5 * m.vertices @ R.T + 1.0)
+        assert np.allclose(quasi_conformal_error(m, moved), 1, rtol=0, atol=1e-10)
+        assert mean_quasi_conformal_error(m, moved) == pytest.approx(1, abs=1e-10)
+
+
+def test_quasi_conformal_error_of_stretch_is_two():
+    flat = shapes.folded_plane(n=6, folds=0)
+    x, y = np.meshgrid([0.0, 1.0, 2.5], [0.0, 0.8, 2.0])
+    grid = np.column_stack([x.ravel() + 0.3 * y.ravel(), y.ravel(), np.zeros(9)])
+    quads = Mesh(grid, [[0, 1, 4, 3], [1, 2, 5, 4], [3, 4, 7, 6], [4, 5, 8, 7]])
+    for m in (flat, quads):
+        stretched = m.with_vertices(m.vertices * [2.0, 1.0, 1.0])
+        assert np.allclose(quasi_conformal_error(m, stretched), 2, rtol=0, atol=1e-12)
+
+
+def test_mean_quasi_conformal_error_weights_areas_of_first_mesh():
+    m = shapes.folded_plane(n=4, folds=0)
+    V = m.vertices.copy()
+    V[5] += [0.1, 0.05, 0.0]
+    q = quasi_conformal_error(m, m.with_vertices(V))
+    assert np.ptp(q) > 0.1
+    expected = np.sum(m.face_areas * q) / m.total_area
+    assert mean_quasi_conformal_error(m, m.with_vertices(V)) == pytest.approx(expected)
+    with pytest.raises(ValueError, match="same faces"):
+        quasi_conformal_error(m, shapes.folded_plane(n=5, folds=0))
+
+
+# ----------------------------------------------------------------------
+# alignment
+def test_align_recovers_similarity():
+    m = lumpy_sphere()
+    moved = 0.3 * m.vertices @ R.T + [4.0, -1.0, 2.0]
+    V, error = align(m, moved)
+    assert error < 1e-14
+    assert np.allclose(V, moved, atol=1e-13)
+    back, _ = align(moved, m)
+    assert np.allclose(back, m.vertices, atol=1e-13)
+
+
+def test_align_is_proper():
+    """No reflections: a mirror image of a chiral shape stays apart."""
+    m = lumpy_sphere()
+    assert align(m.vertices * [-1.0, 1.0, 1.0], m)[1] > 0.01
+    with pytest.raises(ValueError, match="same number of vertices"):
+        align(m, m.vertices[:-1])
+
+
+# ----------------------------------------------------------------------
+# correlation
+def test_weighted_correlation_known_values():
+    rng = np.random.default_rng(0)
+    x = rng.standard_normal(200)
+    assert weighted_correlation(x, 3 * x + 1) == pytest.approx(1.0)
+    assert weighted_correlation(x, -x) == pytest.approx(-1.0)
+    assert weighted_correlation(x, np.ones_like(x)) == 0.0
+    y = rng.standard_normal(200)
+    assert weighted_correlation(x, y) == pytest.approx(np.corrcoef(x, y)[0, 1])
+    # Spearman: invariant under monotone maps, equal to Pearson of the ranks
+    assert weighted_correlation(x, np.exp(5 * x), rank=True) == pytest.approx(1.0)
+    assert weighted_correlation(x, np.exp(5 * x)) < 0.9
+    ranks = lambda v: np.argsort(np.argsort(v)).astype(float)  # noqa: E731
+    assert weighted_correlation(x, y, rank=True) == pytest.approx(
+        np.corrcoef(ranks(x), ranks(y))[0, 1])
+    # ties share their average rank
+    assert weighted_correlation([1, 1, 2, 3], [0, 0, 1, 2], rank=True) == pytest.approx(1.0)
+
+
+def test_weighted_correlation_weights_are_multiplicities():
+    rng = np.random.default_rng(1)
+    x, y = rng.standard_normal(50), rng.standard_normal(50)
+    k = rng.integers(1, 4, 50)
+    direct = weighted_correlation(x, y, weights=k)
+    repeated = weighted_correlation(np.repeat(x, k), np.repeat(y, k))
+    assert direct == pytest.approx(repeated)
+    # a zero weight removes a point
+    w = np.ones(50)
+    w[0] = 0
+    assert weighted_correlation(x, y, w) == pytest.approx(
+        weighted_correlation(x[1:], y[1:]))
+    with pytest.raises(ValueError, match="non-negative"):
+        weighted_correlation(x, y, -w)
+    with pytest.raises(ValueError, match="same length"):
+        weighted_correlation(x, y[:-1])
+    with pytest.raises(ValueError, match="finite"):
+        weighted_correlation(np.r_[x[:-1], np.nan], y)
