@@ -44,23 +44,24 @@ The modules, in the order of the paper:
 """
 
 from . import baselines, data, plot, quaternion, shapes
-from .curvature import (edge_mean_curvature, gaussian_curvature_density, mean_curvature,
-                        mean_curvature_half_density, net_mean_curvature, willmore_energy)
+from .curvature import (edge_mean_curvature, gaussian_curvature_density, integrate_density,
+                        integrate_half_density, mean_curvature, mean_curvature_half_density,
+                        net_mean_curvature, relative_mean_curvature, willmore_energy)
 from .descriptors import Invariants, dirac_signature, invariants, kernel_signature, wks
 from .eigensolver import ConvergenceError
 from .immersion import dirac_immersion, fair, spectral_reconstruction
 from .io import load_mesh, save_mesh
 from .mesh import Mesh
 from .mesh_repair import repair
-from .metrics import (align, mean_quasi_conformal_error, quasi_conformal_error,
+from .metrics import (Alignment, align, mean_quasi_conformal_error, quasi_conformal_error,
                       weighted_correlation)
 from .minimal import minimal_family
 from .operators import (averaging_matrix, dirac_operator, extrinsic_dirac, hyperedges,
                         intrinsic_dirac, mass_matrix)
 from .painting import paint_curvature, transfer_curvature, transfer_curvature_iterative
-from .spectra import (IllPosedWarning, Spectrum, SpinSolution, canonicalize, solve_spin,
-                      spectrum)
-from .spin import integrate_edges, spin_edge_vectors, spin_transform
+from .spectra import (DiracProblem, IllPosedWarning, Spectrum, SpinSolution, canonicalize,
+                      eigenspaces, solve_spin, spectrum)
+from .spin import SpinTransformation, integrate_edges, spin_edge_vectors, spin_transform
 
 __version__ = "0.1.0"
 
@@ -69,15 +70,16 @@ __all__ = [
     "Mesh", "load_mesh", "save_mesh", "repair",
     # Sec. 4.1: curvature
     "edge_mean_curvature", "mean_curvature", "mean_curvature_half_density",
-    "net_mean_curvature", "willmore_energy", "gaussian_curvature_density",
+    "net_mean_curvature", "willmore_energy", "relative_mean_curvature", "integrate_density",
+    "integrate_half_density", "gaussian_curvature_density",
     # Sec. 4.2: operators
     "hyperedges", "extrinsic_dirac", "intrinsic_dirac", "dirac_operator", "mass_matrix",
     "averaging_matrix",
     # Sec. 4.3: spectra and the Dirac equation
-    "spectrum", "Spectrum", "solve_spin", "SpinSolution", "canonicalize",
-    "ConvergenceError", "IllPosedWarning",
+    "DiracProblem", "spectrum", "Spectrum", "eigenspaces", "solve_spin", "SpinSolution",
+    "canonicalize", "ConvergenceError", "IllPosedWarning",
     # Thms 4.1, 4.2: spin transformations
-    "spin_edge_vectors", "integrate_edges", "spin_transform",
+    "spin_edge_vectors", "integrate_edges", "spin_transform", "SpinTransformation",
     # Appendix A: minimal surfaces
     "minimal_family",
     # Sec. 5.2: curvature painting and transfer
@@ -87,7 +89,8 @@ __all__ = [
     # Thm 5.2, Sec. 5.4: invariants and signatures
     "Invariants", "invariants", "kernel_signature", "wks", "dirac_signature",
     # Secs. 5.4-5.6: comparing shapes
-    "quasi_conformal_error", "mean_quasi_conformal_error", "align", "weighted_correlation",
+    "quasi_conformal_error", "mean_quasi_conformal_error", "align", "Alignment",
+    "weighted_correlation",
     # subpackages and modules used by name
     "baselines", "data", "plot", "quaternion", "shapes",
 ]

@@ -6,10 +6,55 @@ import numpy as np
 from . import quaternion as Q
 from .mesh import Mesh
 
-__all__ = ["check_choice", "check_int", "check_mesh", "check_number", "check_phi",
-           "check_same_faces", "check_spin_operator"]
+__all__ = ["check_array", "check_choice", "check_int", "check_mesh", "check_number",
+           "check_phi", "check_same_faces", "check_spin_operator"]
 
 _SPIN_OPERATORS = ("intrinsic", "extrinsic")
+
+
+def _shape_text(shape):
+    parts = ["..." if s is Ellipsis else "any" if s is None else str(s) for s in shape]
+    return "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+
+
+def check_array(name, value, shape, *, what=None):
+    """``value`` as a finite float64 array of the given shape; otherwise a
+    TypeError or ValueError naming it, the shape expected and what arrived.
+
+    Parameters
+    ----------
+    name : str
+    value : array_like of real numbers
+    shape : tuple
+        Expected shape; an entry None accepts any length, and a leading
+        Ellipsis any number of leading axes (``(..., m, 4)``).
+    what : str, optional
+        What the shape means, for the message ("one value per face").
+
+    Returns
+    -------
+    float64 array
+    """
+    if value is None:
+        raise TypeError(f"{name} must be a real array of shape {_shape_text(shape)}, got None")
+    if np.iscomplexobj(value):
+        raise TypeError(f"{name} must be real, got complex values")
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a real array of shape {_shape_text(shape)}, "
+                        f"got {type(value).__name__}") from None
+    tail = list(shape[1:]) if shape and shape[0] is Ellipsis else list(shape)
+    fits = arr.ndim == len(tail) if tail == list(shape) else arr.ndim >= len(tail)
+    fits = fits and all(s is None or a == s
+                        for a, s in zip(arr.shape[arr.ndim - len(tail):], tail))
+    if not fits:
+        meaning = f", {what}" if what else ""
+        raise ValueError(f"{name} must have shape {_shape_text(shape)}{meaning}, "
+                         f"got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} has non-finite values")
+    return arr
 
 
 def check_number(name, value, low=-np.inf, high=np.inf, closed=(True, True)):
@@ -79,15 +124,7 @@ def check_phi(mesh, phi):
     """phi as a real (m, 4) float array of face quaternions that vanish on no
     face (a spin transformation would collapse it); otherwise a TypeError or
     ValueError saying what is wrong."""
-    phi = np.asarray(phi)
-    if not np.issubdtype(phi.dtype, np.number) or np.iscomplexobj(phi):
-        raise TypeError(f"phi must be a real (m, 4) array, got dtype {phi.dtype}")
-    phi = phi.astype(float)
-    if phi.shape != (mesh.n_faces, 4):
-        raise ValueError(f"phi must hold one quaternion per face, shape "
-                         f"({mesh.n_faces}, 4), got {phi.shape}")
-    if not np.all(np.isfinite(phi)):
-        raise ValueError("phi has non-finite values")
+    phi = check_array("phi", phi, (mesh.n_faces, 4), what="one quaternion per face")
     size = Q.norm(phi)
     zero = np.flatnonzero(size <= 1e-12 * size.max())
     if zero.size:

@@ -23,7 +23,7 @@ from tqdm.auto import tqdm
 
 from . import __version__, plot
 from . import quaternion as Q
-from .curvature import willmore_energy
+from .curvature import integrate_density, willmore_energy
 from .eigensolver import ConvergenceError
 from .expressions import FUNCTIONS, evaluate_expression
 from .immersion import dirac_immersion, fair
@@ -71,7 +71,7 @@ def face_rho(mesh, spec):
     if path.suffix in (".npy", ".txt", ".csv") and not path.exists():
         raise FileNotFoundError(f"no rho file at {path}")
     c = mesh.face_centroids
-    return evaluate_expression(spec, c[:, 0], c[:, 1], c[:, 2]) * mesh.face_areas
+    return integrate_density(mesh, evaluate_expression(spec, c[:, 0], c[:, 1], c[:, 2]))
 
 
 # ----------------------------------------------------------------------
@@ -202,7 +202,7 @@ def _cmd_immersion(args):
         mesh = read_validated(args.mesh, args.repair)
         steps.step(1)
         out = dirac_immersion(mesh, args.k, method=args.method,
-                              averaging=args.averaging)
+                              averaging=args.averaging).mesh
         steps.step(2)
         save_mesh(out, args.output)
         w0, w1 = willmore_energy(mesh), willmore_energy(out)
@@ -249,7 +249,7 @@ def _cmd_transfer(args):
                                                progress=_progress(args.quiet))[-1]
         else:
             out = transfer_curvature(source, target, operator=args.operator, method=method,
-                                     averaging=args.averaging)
+                                     averaging=args.averaging).mesh
         steps.step(2)
         save_mesh(out, args.output)
     _, error = align(out, target)
@@ -268,7 +268,7 @@ def _cmd_paint(args):
         rho = face_rho(mesh, args.rho)
         steps.step(1)
         out = paint_curvature(mesh, rho, operator=args.operator, method=args.method,
-                              averaging=args.averaging)
+                              averaging=args.averaging).mesh
         steps.step(2)
         save_mesh(out, args.output)
         if args.png:

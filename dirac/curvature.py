@@ -9,11 +9,12 @@ correlating with eigenfunctions (Fig. 1).
 import igl
 import numpy as np
 
+from .checks import check_array, check_mesh
 from .mesh import signed_bending_angles
 
 __all__ = ["edge_mean_curvature", "mean_curvature", "net_mean_curvature",
-           "mean_curvature_half_density", "willmore_energy",
-           "gaussian_curvature_density"]
+           "mean_curvature_half_density", "willmore_energy", "relative_mean_curvature",
+           "integrate_density", "integrate_half_density", "gaussian_curvature_density"]
 
 
 def edge_mean_curvature(mesh):
@@ -103,6 +104,74 @@ def willmore_energy(mesh):
     float
     """
     return float(np.sum(mean_curvature_half_density(mesh) ** 2))
+
+
+def relative_mean_curvature(mesh, H=None):
+    """``|H_i| / perimeter_i``: how far each face is from minimal, scale free.
+
+    Integrated mean curvature (a length, Eq. 9) over the face's perimeter;
+    0 on every face of a minimal net. Used to judge minimal surfaces and
+    their associated family (Fig. 3).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Supplies the perimeters (its own positions).
+    H : (m,) float array, optional
+        Integrated mean curvature per face; default ``mean_curvature(mesh)``
+        (pass :func:`net_mean_curvature` for a net with other normals).
+
+    Returns
+    -------
+    (m,) float array, dimensionless.
+    """
+    check_mesh(mesh)
+    H = mean_curvature(mesh) if H is None else check_array(
+        "H", H, (mesh.n_faces,), what="one value per face")
+    V, c = mesh.vertices, mesh.corners
+    sides = np.linalg.norm(V[c[mesh.corner_next]] - V[c], axis=1)
+    return np.abs(H) / np.bincount(mesh.corner_faces, sides, minlength=mesh.n_faces)
+
+
+def integrate_density(mesh, density):
+    """Integrated per-face values ``density_i A_i`` of a pointwise density.
+
+    E.g. a mean curvature (units 1/length) prescribed at the faces becomes
+    the integrated rho (units of length) of :func:`dirac.paint_curvature`.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    density : (m,) array_like
+
+    Returns
+    -------
+    (m,) float array
+    """
+    check_mesh(mesh)
+    return check_array("density", density, (mesh.n_faces,),
+                       what="one value per face") * mesh.face_areas
+
+
+def integrate_half_density(mesh, half_density):
+    """Integrated per-face values ``h_i sqrt(A_i)`` of a half-density (Eq. 10).
+
+    E.g. a mean curvature half-density, or a change of it, becomes the
+    integrated rho (units of length) of :func:`dirac.paint_curvature`
+    (Sec. 5.2: ``rho_i = (h_i(target) - h_i(sphere)) sqrt(A_i(sphere))``).
+
+    Parameters
+    ----------
+    mesh : Mesh
+    half_density : (m,) array_like
+
+    Returns
+    -------
+    (m,) float array
+    """
+    check_mesh(mesh)
+    return check_array("half_density", half_density, (mesh.n_faces,),
+                       what="one value per face") * np.sqrt(mesh.face_areas)
 
 
 def gaussian_curvature_density(mesh):

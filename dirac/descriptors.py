@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import quaternion as Q
-from .checks import check_int, check_mesh
+from .checks import check_array, check_int, check_mesh
 from .spectra import canonicalize
 
 __all__ = ["Invariants", "invariants", "kernel_signature", "wks", "dirac_signature"]
@@ -67,12 +67,7 @@ def invariants(mesh, phi):
         Arrays of shape ``phi.shape[:-1]``.
     """
     check_mesh(mesh)
-    phi = np.asarray(phi, dtype=float)
-    if phi.ndim < 2 or phi.shape[-2:] != (mesh.n_faces, 4):
-        raise ValueError(f"phi must have shape (..., {mesh.n_faces}, 4), got {phi.shape}")
-    if not np.all(np.isfinite(phi)):
-        raise ValueError("phi has non-finite values")
-    phi = canonicalize(phi, mesh.face_areas)
+    phi = canonicalize(check_array("phi", phi, (..., mesh.n_faces, 4)), mesh.face_areas)
     size = Q.norm(phi)
     axis = Q.vector_part(phi)
     sine = np.linalg.norm(axis, axis=-1)
@@ -91,7 +86,7 @@ def _check_values(values):
     return values
 
 
-def kernel_signature(values, features, n_energies=100, variance=6.0):
+def kernel_signature(values, features, *, n_energies=100, variance=6.0):
     """Wave-kernel-signature construction for arbitrary per-eigenpair features.
 
     ASC11 Sec. 3: with log-energies ``e_1 < ... < e_N`` sampled uniformly in
@@ -143,7 +138,7 @@ def kernel_signature(values, features, n_energies=100, variance=6.0):
     return (features[:, keep] @ W.T) / W.sum(axis=1)
 
 
-def wks(values, vectors, n_energies=100, variance=6.0):
+def wks(values, vectors, *, n_energies=100, variance=6.0):
     """Wave kernel signature (Aubry, Schlickewei, Cremers 2011).
 
     ``WKS(x, e) = sum_k phi_k(x)^2 exp(-(e - log lambda_k)^2 / (2 sigma^2))
@@ -153,8 +148,9 @@ def wks(values, vectors, n_energies=100, variance=6.0):
     ----------
     values : (k,) float array
         Eigenvalues, e.g. of :func:`dirac.baselines.laplace_spectrum`.
-    vectors : (n, k) float array
-        The eigenvectors (columns), mass-orthonormal.
+    vectors : (k, n) float array
+        The eigenvectors, one per row (``vectors[p]`` belongs to
+        ``values[p]``), mass-orthonormal.
     n_energies : int
     variance : float
         Gaussian width in energy steps (ASC11's default 6).
@@ -166,7 +162,8 @@ def wks(values, vectors, n_energies=100, variance=6.0):
         every energy e. Invariant under isometries (through the Laplacian).
     """
     vectors = np.asarray(vectors, dtype=float)
-    return kernel_signature(values, vectors ** 2, n_energies, variance)
+    return kernel_signature(values, (vectors ** 2).T, n_energies=n_energies,
+                            variance=variance)
 
 
 def dirac_signature(mesh, spectrum, *, n_energies=100, variance=6.0,
@@ -208,5 +205,6 @@ def dirac_signature(mesh, spectrum, *, n_energies=100, variance=6.0,
     if unknown or not len(channels):
         raise ValueError(f"channels must be a non-empty sequence of {sorted(table)}, "
                          f"got {channels!r}")
-    return np.concatenate([kernel_signature(spectrum.values, table[c].T, n_energies,
-                                            variance) for c in channels], axis=1)
+    return np.concatenate([kernel_signature(spectrum.values, table[c].T,
+                                            n_energies=n_energies, variance=variance)
+                            for c in channels], axis=1)

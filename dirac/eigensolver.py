@@ -208,15 +208,13 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
         lo, m = m, m_new
 
 
-def _quaternion_ordering(matrix, points):
-    """Nested-dissection order of the quaternion graph of a complex-form
-    matrix, expanded to its 2x2 blocks, which it keeps together (so that J
-    commutes with the permutation)."""
+def _quaternion_graph(matrix):
+    """The (n/2, n/2) pattern of the quaternion blocks of a complex-form matrix
+    (canonical CSR: sorted, no duplicates)."""
     coo = matrix.tocoo()
     n = matrix.shape[0] // 2
-    graph = sp.coo_matrix((np.ones(coo.nnz), (coo.row // 2, coo.col // 2)), shape=(n, n))
-    order = nested_dissection(graph, points)
-    return (2 * order[:, None] + np.arange(2)).ravel()
+    return sp.coo_matrix((np.ones(coo.nnz), (coo.row // 2, coo.col // 2)),
+                         shape=(n, n)).tocsr()
 
 
 def _digest(*arrays):
@@ -243,10 +241,15 @@ class FactorCache:
         self._factor = (None, None)
 
     def ordering(self, matrix, points):
-        """The quaternion-block nested-dissection order of ``matrix`` (CSR)."""
-        key = _digest(matrix.indptr, matrix.indices)
+        """The nested-dissection order of the quaternion graph of a
+        complex-form ``matrix``, expanded to its 2x2 blocks (which it keeps
+        together, so that J commutes with the permutation). Keyed on that
+        graph, which exact cancellations in a block do not change."""
+        graph = _quaternion_graph(matrix)
+        key = _digest(graph.indptr, graph.indices)
         if key not in self._orderings:
-            self._orderings[key] = _quaternion_ordering(matrix, points)
+            order = nested_dissection(graph, points)
+            self._orderings[key] = (2 * order[:, None] + np.arange(2)).ravel()
         return self._orderings[key]
 
     def factor(self, matrix, definite):
@@ -321,7 +324,7 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
     # the whole problem is renumbered once, so that the solves need no
     # permutation; symmetric, so that no pivoting is needed where definite
     cache = FactorCache() if cache is None else cache
-    p = cache.ordering(factored.tocsr(), points)
+    p = cache.ordering(factored, points)
     Aop, Bop, factored = (X.tocsr()[p][:, p].astype(complex) for X in (Aop, Bop, factored))
     lu = cache.factor(factored, definite)
     right = Aop if sigma is None else Bop

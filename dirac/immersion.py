@@ -8,13 +8,15 @@
   :func:`dirac.baselines.laplace_reconstruction`.
 """
 
+from dataclasses import replace
+
 import numpy as np
 from tqdm.auto import tqdm
 
 from . import quaternion as Q
 from .checks import check_int, check_mesh
-from .spectra import resolve_method, spectrum
-from .spin import spin_transform
+from .spectra import DiracProblem
+from .spin import _transform
 
 __all__ = ["dirac_immersion", "fair", "spectral_reconstruction"]
 
@@ -39,24 +41,31 @@ def _check_immersable(mesh):
 
 # ----------------------------------------------------------------------
 # Dirac immersions and fairing (Sec. 5.3)
-def _positive_eigenfunction(mesh, k, method, averaging):
-    """Face eigenfunction of the k-th smallest positive eigenvalue of the
-    intrinsic operator, counted with multiplicity."""
-    method = resolve_method(mesh, method)
-    limit = (mesh.n_vertices if method == "vertex" else mesh.n_faces) // 2
+def _positive_eigenpair(problem, k):
+    """Eigenvalue and face eigenfunction of the k-th smallest positive
+    eigenvalue of the intrinsic operator, counted with multiplicity."""
+    limit = problem.n_unknowns // 2
     wanted = min(2 * k, limit)
     while True:
-        s = spectrum(mesh, wanted, "intrinsic", method, averaging=averaging)
+        s = problem.spectrum(wanted)
         positive = np.flatnonzero(s.values > 0)
         if positive.size >= k:
-            return s.phi[positive[k - 1]]
+            p = positive[k - 1]
+            return float(s.values[p]), s.phi[p]
         if wanted == limit:
             raise ValueError(f"the intrinsic operator has only {positive.size} positive "
                              f"eigenvalues on this mesh, k={k} requested")
         wanted = min(2 * wanted, limit)
 
 
-def dirac_immersion(mesh, k=1, method="vertex", averaging="plain"):
+def _immersion(mesh, k, method, averaging, ill_posed):
+    problem = DiracProblem(mesh, operator="intrinsic", method=method, averaging=averaging,
+                           ill_posed=ill_posed)
+    value, phi = _positive_eigenpair(problem, k)
+    return replace(_transform(mesh, phi, "intrinsic"), eigenvalue=value)
+
+
+def dirac_immersion(mesh, k=1, *, method="auto", averaging="plain", ill_posed="warn"):
     """The k-th Dirac immersion (Sec. 5.3, Figs. 8, 9, 11).
 
     The spin transformation (Eq. 21) by the eigenfunction of the k-th
@@ -70,25 +79,25 @@ def dirac_immersion(mesh, k=1, method="vertex", averaging="plain"):
     mesh : Mesh
         Simply connected: one closed genus-0 component, or one disk.
     k : int, >= 1
-    method : {"vertex", "face", "auto"}
-        Eq. 26 (default) or Eq. 25 ("auto": Eq. 26 on closed meshes, Eq. 25
-        on disks). Neither is satisfactory on a disk: the
-        vertex problem has no boundary condition
-        (:class:`dirac.spectra.IllPosedWarning`) and its immersions do not
-        close up (least-squares residual ~0.2 on ``folded_plane``), while the
-        face problem's eigenfunctions are not smooth (on the triangulated
-        grid, whose faces form a bipartite graph, every one collapses the
-        grid to a segment, and the spin transformation raises).
+    method : {"auto", "vertex", "face"}
+        Eq. 26 or Eq. 25 (default "auto": Eq. 26 on closed meshes, Eq. 25
+        on disks). Neither is satisfactory on a disk: the vertex problem
+        has no boundary condition (:class:`dirac.IllPosedWarning`) and its
+        immersions do not close up, while the face problem's
+        eigenfunctions need not be smooth (on a triangulated grid, whose
+        faces form a bipartite graph, they alternate from face to face).
     averaging : {"plain", "covariant"}
         Vertex-to-face averaging of Eq. 26; "covariant" (the authors' code)
-        keeps the immersions of the isometric folded grids of Fig. 11 equal
-        up to a rigid motion (to round-off), "plain" does not (they differ
-        by 2-5 %).
+        keeps the immersions of isometric folded grids equal up to a rigid
+        motion, "plain" does not.
+    ill_posed : {"warn", "ignore", "raise"}
+        As in :class:`dirac.DiracProblem`.
 
     Returns
     -------
-    Mesh
-        Same faces, centred, with the input's total area.
+    dirac.SpinTransformation
+        The immersed mesh (same faces, centred, with the input's total
+        area), phi, the closing residual and the eigenvalue lambda_k.
 
     Raises
     ------
@@ -99,11 +108,11 @@ def dirac_immersion(mesh, k=1, method="vertex", averaging="plain"):
     """
     k = check_int("k", k, 1)
     _check_immersable(mesh)
-    return spin_transform(mesh, _positive_eigenfunction(mesh, k, method, averaging),
-                          "intrinsic")
+    return _immersion(mesh, k, method, averaging, ill_posed)
 
 
-def fair(mesh, iterations, progress=True, method="vertex", averaging="plain"):
+def fair(mesh, iterations, *, method="auto", averaging="plain", ill_posed="warn",
+         progress=True):
     """Fast fairing (Sec. 5.3, Fig. 15): repeated first Dirac immersions.
 
     Each iteration replaces the mesh by its first Dirac immersion
@@ -116,10 +125,10 @@ def fair(mesh, iterations, progress=True, method="vertex", averaging="plain"):
     mesh : Mesh
         Simply connected.
     iterations : int, >= 1
+    method, averaging, ill_posed : str
+        As in :func:`dirac_immersion`.
     progress : bool
         Show a tqdm progress bar.
-    method, averaging : str
-        As in :func:`dirac_immersion`.
 
     Returns
     -------
@@ -131,18 +140,18 @@ def fair(mesh, iterations, progress=True, method="vertex", averaging="plain"):
     _check_immersable(mesh)
     meshes = [mesh]
     for _ in tqdm(range(iterations), desc="fast fairing", disable=not progress):
-        meshes.append(dirac_immersion(meshes[-1], 1, method, averaging))
+        meshes.append(_immersion(meshes[-1], 1, method, averaging, ill_posed).mesh)
     return meshes
 
 
 # ----------------------------------------------------------------------
 # spectral decompositions (Sec. 5.5)
-def spectral_reconstruction(mesh, k, method="vertex", averaging="plain"):
+def spectral_reconstruction(mesh, k, *, method="auto", averaging="plain", ill_posed="warn"):
     """Close-to-conformal low-pass filter with Dirac eigenfunctions (Fig. 16).
 
     The identity spinor phi = 1 is projected on the span of the k
     eigenfunctions phi_p of smallest |lambda| of the intrinsic operator
-    (:func:`dirac.spectra.spectrum`, both signs, counted with quaternionic
+    (:func:`dirac.spectrum`, both signs, counted with quaternionic
     multiplicity) with quaternionic coefficients acting on the right,
     ``psi = sum_p phi_p c_p``, orthogonally for the face mass
     ``<a, b> = sum_i A_i conj(a_i) b_i``; psi is applied as a spin
@@ -157,17 +166,19 @@ def spectral_reconstruction(mesh, k, method="vertex", averaging="plain"):
     mesh : Mesh
     k : int, >= 1
         Number of eigenfunctions (the paper's Fig. 16 uses 1, 20, 100, 200).
-    method, averaging : str
-        As in :func:`dirac.spectra.spectrum`.
+    method, averaging, ill_posed : str
+        As in :func:`dirac.spectrum`.
 
     Returns
     -------
-    Mesh
-        Same faces, centred, with the input's total area.
+    dirac.SpinTransformation
+        The reconstructed mesh (same faces, centred, with the input's total
+        area), psi and the closing residual.
     """
     check_mesh(mesh)
     k = check_int("k", k, 1)
-    phi = spectrum(mesh, k, "intrinsic", method, averaging=averaging).phi
+    phi = DiracProblem(mesh, operator="intrinsic", method=method, averaging=averaging,
+                       ill_posed=ill_posed).spectrum(k).phi
     units = np.eye(4)
     basis = Q.mul(phi[:, None], units[None, :, None, :])        # (k, 4, m, 4)
     weight = np.sqrt(mesh.face_areas)[:, None]
@@ -175,4 +186,4 @@ def spectral_reconstruction(mesh, k, method="vertex", averaging="plain"):
     one = np.tile(units[0], (mesh.n_faces, 1))
     c = np.linalg.lstsq(X, (one * weight).ravel(), rcond=None)[0]
     psi = np.tensordot(c, basis.reshape(4 * k, mesh.n_faces, 4), axes=1)
-    return spin_transform(mesh, psi, "intrinsic")
+    return _transform(mesh, psi, "intrinsic")

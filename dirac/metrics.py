@@ -10,13 +10,33 @@
   (Fig. 1).
 """
 
+from typing import NamedTuple
+
 import numpy as np
 
-from .checks import check_same_faces
+from .checks import check_array, check_same_faces
 from .mesh import Mesh
 
-__all__ = ["quasi_conformal_error", "mean_quasi_conformal_error", "align",
+__all__ = ["quasi_conformal_error", "mean_quasi_conformal_error", "Alignment", "align",
            "weighted_correlation"]
+
+
+class Alignment(NamedTuple):
+    """The result of :func:`align`.
+
+    Attributes
+    ----------
+    vertices : (n, 3) float array
+        The aligned positions of mesh_a (``mesh_a.with_vertices(vertices)``
+        is the aligned mesh).
+    error : float
+        RMS distance between ``vertices`` and mesh_b divided by the length
+        of the diagonal of mesh_b's bounding box (dimensionless; multiply by
+        that diagonal for a length).
+    """
+
+    vertices: np.ndarray
+    error: float
 
 
 def _face_coordinates(mesh):
@@ -93,21 +113,14 @@ def align(mesh_a, mesh_b):
 
     Returns
     -------
-    V : (n, 3) float array
-        The aligned positions of mesh_a (``mesh_a.with_vertices(V)`` for a
-        mesh).
-    error : float
-        RMS distance between V and mesh_b divided by the length of the
-        diagonal of mesh_b's bounding box (dimensionless; multiply by that
-        diagonal for a length).
+    Alignment
+        ``(vertices, error)``: the aligned positions of mesh_a and the RMS
+        distance to mesh_b relative to its bounding-box diagonal.
     """
-    A, B = (np.asarray(x.vertices if isinstance(x, Mesh) else x, dtype=float)
-            for x in (mesh_a, mesh_b))
-    if A.ndim != 2 or A.shape[1] != 3 or A.shape != B.shape:
-        raise ValueError(f"mesh_a and mesh_b need the same number of vertices, (n, 3) "
-                         f"each; got {A.shape} and {B.shape}")
-    if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
-        raise ValueError("vertex positions must be finite")
+    B = check_array("mesh_b", mesh_b.vertices if isinstance(mesh_b, Mesh) else mesh_b,
+                    (None, 3), what="vertex positions")
+    A = check_array("mesh_a", mesh_a.vertices if isinstance(mesh_a, Mesh) else mesh_a,
+                    (B.shape[0], 3), what="the same number of vertices as mesh_b")
     a, b = A - A.mean(axis=0), B - B.mean(axis=0)
     U, S, Wt = np.linalg.svd(b.T @ a)
     d = np.array([1.0, 1.0, np.sign(np.linalg.det(U @ Wt))])
@@ -115,10 +128,10 @@ def align(mesh_a, mesh_b):
     scale = np.sum(S * d) / np.sum(a * a)
     V = scale * a @ R.T + B.mean(axis=0)
     error = np.sqrt(np.mean(np.sum((V - B) ** 2, axis=1))) / np.linalg.norm(np.ptp(B, axis=0))
-    return V, float(error)
+    return Alignment(V, float(error))
 
 
-def weighted_correlation(x, y, weights=None, rank=False):
+def weighted_correlation(x, y, weights=None, *, rank=False):
     """Pearson (or Spearman) correlation of two samples, with weights.
 
     Used to quantify claims such as "|phi| is small where the Gaussian
@@ -141,15 +154,12 @@ def weighted_correlation(x, y, weights=None, rank=False):
     float
         The weighted correlation; 0 if either sample is constant.
     """
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if x.ndim != 1 or x.shape != y.shape:
-        raise ValueError(f"x and y must be 1-d of the same length, got {x.shape} and {y.shape}")
-    w = np.ones_like(x) if weights is None else np.asarray(weights, dtype=float)
-    if w.shape != x.shape or np.any(w < 0) or not np.any(w > 0):
+    x = check_array("x", x, (None,))
+    y = check_array("y", y, x.shape, what="the same length as x")
+    w = np.ones_like(x) if weights is None else check_array("weights", weights, x.shape,
+                                                            what="one per value")
+    if np.any(w < 0) or not np.any(w > 0):
         raise ValueError("weights must be non-negative, not all zero, one per value")
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and np.all(np.isfinite(w))):
-        raise ValueError("x, y and weights must be finite")
     if rank:
         x, y = _ranks(x), _ranks(y)
     w = w / w.sum()

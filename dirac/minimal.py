@@ -10,12 +10,12 @@ import numpy as np
 
 from . import quaternion as Q
 from .checks import check_mesh, check_phi
-from .spin import spin_transform
+from .spin import _transform
 
 __all__ = ["minimal_family"]
 
 
-def minimal_family(mesh, angles, phi=None):
+def minimal_family(mesh, angles, *, phi=None):
     """The associated family of a discrete minimal surface (Fig. 3, Appendix A).
 
     If phi solves ``D_f phi = -H phi`` (Eq. 18, i.e. ``sum_j E_ij phi_j = 0``,
@@ -42,15 +42,17 @@ def minimal_family(mesh, angles, phi=None):
         The family parameter lambda (radians; period pi).
     phi : (m, 4) float array, optional
         A solution of Eq. 18, e.g.
-        ``solve_spin(mesh, -mean_curvature(mesh), "extrinsic", method="face").phi``.
+        ``solve_spin(mesh, -mean_curvature(mesh), operator="extrinsic",
+        method="face").phi``.
         Default: the constant 1, i.e. the input itself is the minimal
         surface (e.g. :func:`dirac.shapes.catenoid_patch`).
 
     Returns
     -------
-    list of Mesh
-        One member per angle, each centred and scaled to the input's total
-        area (they are only defined up to a similarity).
+    list of dirac.SpinTransformation
+        One member per angle: its mesh centred and scaled to the input's
+        total area (the members are only defined up to a similarity), its
+        phi(lambda) and closing residual.
     """
     check_mesh(mesh)
     angles = np.atleast_1d(np.asarray(angles, dtype=float))
@@ -59,6 +61,6 @@ def minimal_family(mesh, angles, phi=None):
     if phi is None:
         phi = np.tile([1.0, 0.0, 0.0, 0.0], (mesh.n_faces, 1))
     phi = check_phi(mesh, phi)
-    return [spin_transform(mesh, Q.mul(Q.from_vector(np.sin(t) * mesh.face_normals,
-                                                     np.cos(t)), phi), "extrinsic")
+    return [_transform(mesh, Q.mul(Q.from_vector(np.sin(t) * mesh.face_normals, np.cos(t)),
+                                   phi), "extrinsic")
             for t in angles]

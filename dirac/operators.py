@@ -34,7 +34,7 @@ def quaternionic(rows, cols, values, shape, form):
     return build(rows, cols, values, shape)
 
 
-def hyperedges(mesh, intrinsic=False):
+def hyperedges(mesh, *, intrinsic=False):
     """Hyperedges ``E_ij = |e_ij| tan(theta_ij / 2) + e_ij`` (Eq. 12).
 
     Parameters
@@ -64,7 +64,7 @@ def _off_diagonal(mesh, Eij):
             np.concatenate([half, Q.conj(half)]))
 
 
-def extrinsic_dirac(mesh, form="real"):
+def extrinsic_dirac(mesh, *, form="real"):
     """Extrinsic Dirac operator D_f (Eq. 13).
 
     ``(D_f phi)_i = 1/2 sum_j E_ij phi_j - H_i phi_i``, the sum over the
@@ -90,7 +90,7 @@ def extrinsic_dirac(mesh, form="real"):
                         np.concatenate([v, diag]), (mesh.n_faces,) * 2, form)
 
 
-def intrinsic_dirac(mesh, form="real"):
+def intrinsic_dirac(mesh, *, form="real"):
     """Intrinsic Dirac operator D (Eq. 19).
 
     ``(D phi)_i = 1/2 sum_j cos(theta_ij / 2) E_ij phi_j``, no diagonal. Each
@@ -115,7 +115,7 @@ def intrinsic_dirac(mesh, form="real"):
 OPERATORS = {"intrinsic": intrinsic_dirac, "extrinsic": extrinsic_dirac}
 
 
-def dirac_operator(mesh, operator="intrinsic", form="real"):
+def dirac_operator(mesh, operator="intrinsic", *, form="real"):
     """The operator named ``operator`` (a key of ``OPERATORS`` or a callable
     ``f(mesh, form)``) in the given form."""
     if callable(operator):
@@ -128,7 +128,7 @@ def dirac_operator(mesh, operator="intrinsic", form="real"):
     return build(mesh, form=form)
 
 
-def mass_matrix(mesh, form="real"):
+def mass_matrix(mesh, *, form="real"):
     """Mass matrix M = diag(A_i) (x I_4 real, x I_2 complex); units of area.
 
     Returns
@@ -140,7 +140,7 @@ def mass_matrix(mesh, form="real"):
     return sp.diags(np.repeat(mesh.face_areas, copies)).tocsr()
 
 
-def averaging_matrix(mesh, form="real", covariant=False):
+def averaging_matrix(mesh, *, form="real", covariant=False):
     """Vertex-to-face averaging A (Sec. 4.3): each face value is the mean of
     its corner values, 1/k per corner of a k-gon.
 

@@ -7,58 +7,60 @@ mean curvature half-density of another with the same faces, in one solve or
 in partial steps.
 """
 
-import numpy as np
 from tqdm.auto import tqdm
 
 from .checks import check_int, check_number, check_same_faces, check_spin_operator
-from .curvature import mean_curvature_half_density
-from .spectra import solve_spin
-from .spin import spin_transform
+from .curvature import integrate_half_density, mean_curvature_half_density
+from .spectra import DiracProblem
 
 __all__ = ["paint_curvature", "transfer_curvature", "transfer_curvature_iterative"]
 
 
-def paint_curvature(mesh, rho, operator="intrinsic", method="vertex", averaging="plain"):
+def paint_curvature(mesh, rho, *, operator="intrinsic", method="auto", averaging="plain",
+                    ill_posed="warn"):
     """Spin transformation with prescribed curvature rho (Figs. 7, 10).
 
     Solves ``D phi = rho phi`` in the sense of Eq. 27
-    (:func:`dirac.spectra.solve_spin`) and applies phi (:func:`spin_transform`).
-    By Eqs. 23 and 17 the new integrated mean curvature is
-    ``rho_i |phi_i|^2`` (intrinsic) or ``(rho_i + H_i) |phi_i|^2``
-    (extrinsic), so rho prescribes the new mean curvature half-density
-    (intrinsic) or its change (extrinsic), up to the solvability of the
-    Dirac equation.
+    (:meth:`dirac.DiracProblem.solve_spin`) and applies phi
+    (:func:`dirac.spin_transform`). By Eqs. 23 and 17 the new integrated
+    mean curvature is ``rho_i |phi_i|^2`` (intrinsic) or
+    ``(rho_i + H_i) |phi_i|^2`` (extrinsic), so rho prescribes the new mean
+    curvature half-density (intrinsic) or its change (extrinsic), up to the
+    solvability of the Dirac equation. To paint several rho on one mesh,
+    use :meth:`dirac.DiracProblem.paint`, which orders the matrices once.
 
     Parameters
     ----------
     mesh : Mesh
     rho : (m,) float array
         Integrated curvature per face, units of length (a half-density times
-        sqrt(A_i)).
+        sqrt(A_i), e.g. :func:`dirac.integrated_density`).
     operator : {"intrinsic", "extrinsic"}
-    method : {"vertex", "face"}
-        As in :func:`dirac.spectra.solve_spin`; "face" on open meshes.
-    averaging : {"plain", "covariant"}
+    method, averaging, ill_posed : str
+        As in :class:`dirac.DiracProblem`; "auto" takes the face problem on
+        open meshes.
 
     Returns
     -------
-    Mesh
-        Centred, with the input's total area.
+    dirac.SpinTransformation
+        The painted mesh (centred, with the input's total area), phi, the
+        closing residual, and the Eq. 27 solution (``solution.sigma``,
+        ``solution.residual``).
     """
     check_spin_operator(operator)
-    solution = solve_spin(mesh, rho, operator=operator, method=method, averaging=averaging)
-    return spin_transform(mesh, solution.phi, operator)
+    return DiracProblem(mesh, operator=operator, method=method, averaging=averaging,
+                        ill_posed=ill_posed).paint(rho)
 
 
 def _transfer_rho(current, h_current, h_target, operator):
     """rho taking the half-density of current from h_current to h_target:
     Eq. 23 (intrinsic, h_target itself) or Eq. 17 (extrinsic, the change)."""
     change = h_target if operator == "intrinsic" else h_target - h_current
-    return change * np.sqrt(current.face_areas)
+    return integrate_half_density(current, change)
 
 
-def transfer_curvature(source, target, operator="intrinsic", method="vertex",
-                       averaging="plain"):
+def transfer_curvature(source, target, *, operator="intrinsic", method="auto",
+                       averaging="plain", ill_posed="warn"):
     """Give ``source`` the mean curvature half-density of ``target`` (Fig. 7).
 
     One spin transformation of ``source`` with (Sec. 5.2)
@@ -75,25 +77,27 @@ def transfer_curvature(source, target, operator="intrinsic", method="vertex",
         Meshes with the same faces, e.g. ``load_mesh("spot_sphere")`` and
         ``load_mesh("spot")``.
     operator : {"intrinsic", "extrinsic"}
-    method : {"vertex", "face"}
-    averaging : {"plain", "covariant"}
+    method, averaging, ill_posed : str
+        As in :class:`dirac.DiracProblem`.
 
     Returns
     -------
-    Mesh
-        The transformed source, centred, with the source's total area.
-        Compare it with ``target`` after :func:`dirac.metrics.align`.
+    dirac.SpinTransformation
+        As :func:`paint_curvature`: the transformed source, centred, with
+        the source's total area. Compare it with ``target`` after
+        :func:`dirac.align`.
     """
     check_same_faces(source, target, ("source", "target"))
     check_spin_operator(operator)
     rho = _transfer_rho(source, mean_curvature_half_density(source),
                         mean_curvature_half_density(target), operator)
-    return paint_curvature(source, rho, operator, method, averaging)
+    return DiracProblem(source, operator=operator, method=method, averaging=averaging,
+                        ill_posed=ill_posed).paint(rho)
 
 
-def transfer_curvature_iterative(source, target, iterations=40, step=0.3,
-                                 operator="extrinsic", method="vertex",
-                                 averaging="plain", progress=True):
+def transfer_curvature_iterative(source, target, iterations=40, *, step=0.3,
+                                 operator="extrinsic", method="auto", averaging="plain",
+                                 ill_posed="warn", progress=True):
     """Curvature transfer in partial steps, rebuilding the operator each time.
 
     Each iteration spin-transforms the current mesh X towards the target
@@ -108,13 +112,9 @@ def transfer_curvature_iterative(source, target, iterations=40, step=0.3,
     With ``step=1`` the first iteration is :func:`transfer_curvature`.
     Small steps keep each Dirac equation close to solvable, which the
     one-shot transfer is not. The extrinsic route (default) prescribes only
-    the change, and converges: spot_sphere -> spot with step 0.3 goes from
-    10.5 % to below 3 % in 7 iterations and to 1.0 % in about 20 (RMS
-    vertex error after :func:`dirac.metrics.align`, relative to the
-    bounding-box diagonal), then creeps up to 1.2 % at 40. The intrinsic
-    route prescribes the whole half-density each time and does not
-    converge: it stays between 4 % and 8 % for 30 steps, then jumps to
-    12-14 %.
+    the change and converges on spot_sphere -> spot (Fig. 7's notebook
+    shows by how much); the intrinsic route prescribes the whole
+    half-density each time and does not converge.
 
     Parameters
     ----------
@@ -124,8 +124,8 @@ def transfer_curvature_iterative(source, target, iterations=40, step=0.3,
     step : float, in (0, 1]
         Fraction of the remaining half-density change per iteration.
     operator : {"intrinsic", "extrinsic"}
-    method : {"vertex", "face"}
-    averaging : {"plain", "covariant"}
+    method, averaging, ill_posed : str
+        As in :class:`dirac.DiracProblem`.
     progress : bool
         Show a tqdm progress bar.
 
@@ -145,6 +145,7 @@ def transfer_curvature_iterative(source, target, iterations=40, step=0.3,
         current = meshes[-1]
         h = mean_curvature_half_density(current)
         h_step = h + step * (h_target - h)
-        meshes.append(paint_curvature(current, _transfer_rho(current, h, h_step, operator),
-                                      operator, method, averaging))
+        problem = DiracProblem(current, operator=operator, method=method,
+                               averaging=averaging, ill_posed=ill_posed)
+        meshes.append(problem.paint(_transfer_rho(current, h, h_step, operator)).mesh)
     return meshes

@@ -34,7 +34,7 @@ from .mesh import Mesh
 __all__ = [
     "icosphere", "uv_sphere", "random_sphere", "noisy_sphere",
     "flipped_icosphere", "invert", "torus", "folded_plane", "catenoid_patch",
-    "helicoid_patch", "bumpy_plane",
+    "helicoid_patch", "bumpy_plane", "poisson_disk",
 ]
 
 
@@ -119,13 +119,25 @@ def uv_sphere(n_lat=16, n_lon=32, quads=False):
     return Mesh(V, F)
 
 
-def _poisson_disk(P, radius):
+def poisson_disk(P, radius):
     """Indices of a dart-throwing subset of the points P (in their order):
     every point is kept unless an earlier kept point lies within radius.
 
     Vectorised random sequential adsorption in rounds: a live candidate is
     accepted when no earlier live candidate is within radius; its (later)
     live neighbours are then discarded. Equals the sequential result.
+
+    Parameters
+    ----------
+    P : (p, d) float array
+        Candidate points, in the order of the dart throws.
+    radius : float
+        Smallest distance between kept points.
+
+    Returns
+    -------
+    (q,) int array
+        Indices of the kept points, ascending.
     """
     i, j = cKDTree(P).query_pairs(radius, output_type="ndarray").T   # i < j
     alive = np.ones(len(P), dtype=bool)
@@ -183,7 +195,7 @@ def random_sphere(n=500, seed=None, min_spacing=None, oversample=20):
     P /= np.linalg.norm(P, axis=1, keepdims=True)
     if min_spacing is not None:
         radius = min_spacing * np.sqrt(8 * np.pi / (np.sqrt(3) * n))
-        P = P[_poisson_disk(P, radius)]
+        P = P[poisson_disk(P, radius)]
         if len(P) < 4:
             raise ValueError(f"only {len(P)} points survive min_spacing={min_spacing}; "
                              f"increase n")

@@ -3,8 +3,14 @@
 * ``method="face"``: Eq. 25, ``D phi = lambda M phi`` on face quaternions.
 * ``method="vertex"``: Eq. 26, the signed problem on vertex quaternions phi
   averaged to faces by A: ``A^T D~ M^-1 D~ A phi = lambda A^T D~ A phi``.
-* :func:`solve_spin`: Eq. 27, the smallest sigma of
+* :meth:`DiracProblem.solve_spin`: Eq. 27, the smallest sigma of
   ``A^T D~ D~ A phi = sigma A^T M A phi``, with ``D~ = D - diag(rho)``.
+
+A :class:`DiracProblem` holds the matrices of one operator on one mesh and
+the factorisations it has made, so that several spectra, several solves
+and several paintings factorise (or order) each matrix once;
+:func:`spectrum`, :func:`solve_spin` and :func:`dirac.paint_curvature` are
+its one-off forms.
 
 Everything is solved in the complex form of :mod:`dirac.quaternion`
 (each quaternionic eigenvalue appears twice instead of four times in the real
@@ -14,32 +20,57 @@ and the quaternionic block Lanczos of :mod:`dirac.eigensolver`.
 Returned values are listed once per quaternionic multiplicity and returned
 eigenvectors are quaternionic-orthonormal within each eigenspace and
 canonicalised against the right-multiplication ambiguity phi -> phi q
-(:func:`canonicalize`).
+(:func:`canonicalize`). Eigenvectors are indexed first: ``phi[p]`` is the
+p-th eigenfunction, shape (m, 4).
 """
 
+import sys
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
 
 from . import quaternion as Q
-from .checks import check_choice, check_mesh
-from .eigensolver import ConvergenceError, J, eigenpairs, rayleigh_ritz
+from .checks import check_array, check_choice, check_mesh, check_spin_operator
+from .eigensolver import ConvergenceError, FactorCache, J, eigenpairs, rayleigh_ritz
 from .operators import averaging_matrix, dirac_operator, mass_matrix
+from .spin import _transform as _spin_transform
 
-__all__ = ["Spectrum", "SpinSolution", "spectrum", "solve_spin", "canonicalize", "resolve_method",
-           "quaternionic_basis", "ConvergenceError", "IllPosedWarning"]
+__all__ = ["DiracProblem", "Spectrum", "SpinSolution", "spectrum", "solve_spin",
+           "canonicalize", "quaternionic_basis", "eigenspaces", "resolve_method",
+           "IllPosedWarning"]
 
-_METHODS = ("auto", "vertex", "face")
-_AVERAGING = ("plain", "covariant")
+METHODS = ("auto", "vertex", "face")
+AVERAGING = ("plain", "covariant")
+ILL_POSED = ("warn", "ignore", "raise")
 
 
 class IllPosedWarning(UserWarning):
     """The vertex-averaged problem was asked for on a mesh with boundary."""
 
 
-@dataclass(frozen=True)
+def eigenspaces(values, tol=1e-6):
+    """Index groups of equal eigenvalues (the eigenspaces) of sorted values.
+
+    Neighbours closer than ``tol`` times the largest |value| share a group.
+
+    Parameters
+    ----------
+    values : (k,) float array, ascending
+    tol : float
+
+    Returns
+    -------
+    list of int arrays, in order, together covering ``range(k)``.
+    """
+    values = np.asarray(values, dtype=float)
+    scale = np.max(np.abs(values)) if values.size else 1.0
+    cut = np.flatnonzero(np.diff(values) > tol * max(scale, 1e-300)) + 1
+    return np.split(np.arange(values.size), cut)
+
+
+@dataclass(frozen=True, repr=False)
 class Spectrum:
     """Eigenpairs of a Dirac operator (:func:`spectrum`).
 
@@ -55,6 +86,8 @@ class Spectrum:
     vertex_phi : (k, n, 4) float array or None
         The vertex quaternions, for ``method="vertex"``, scaled like phi.
     operator, method, averaging : str
+        ``method`` as solved ("auto" resolved); ``averaging`` None for the
+        face problem.
     """
 
     values: np.ndarray
@@ -63,6 +96,49 @@ class Spectrum:
     operator: str
     method: str
     averaging: str | None
+
+    def __len__(self):
+        return self.values.size
+
+    def __repr__(self):
+        setting = f"method {self.method}" + (f", {self.averaging} averaging"
+                                             if self.averaging else "")
+        values = np.array2string(self.values, precision=4, threshold=8, edgeitems=3,
+                                 separator=", ")
+        return (f"Spectrum({self.values.size} eigenpairs of the {self.operator} operator, "
+                f"{setting}, {self.phi.shape[1]} faces; values {values})")
+
+    def select(self, which):
+        """The eigenpairs picked by ``which``.
+
+        Parameters
+        ----------
+        which : (k,) bool array, int array or slice
+            E.g. ``s.select(s.values > 0)`` (the positive part) or
+            ``s.select(slice(0, 4))``.
+
+        Returns
+        -------
+        Spectrum
+        """
+        try:
+            index = np.arange(self.values.size)[which]
+        except (IndexError, TypeError):
+            index = None
+        if index is None or index.ndim != 1:
+            raise ValueError(f"which must select a 1-d set of the {self.values.size} "
+                             f"eigenpairs (a mask, indices or a slice), got {which!r}")
+        return replace(self, values=self.values[index], phi=self.phi[index],
+                       vertex_phi=None if self.vertex_phi is None else self.vertex_phi[index])
+
+    def eigenspaces(self, tol=1e-6):
+        """Index groups of equal eigenvalues, see :func:`eigenspaces`.
+
+        Returns
+        -------
+        list of int arrays
+        """
+        return eigenspaces(self.values, tol)
 
 
 @dataclass(frozen=True)
@@ -91,23 +167,11 @@ class SpinSolution:
 
 # ----------------------------------------------------------------------
 # validation
-def _check_rho(mesh, rho):
-    if rho is None:
-        return None
-    rho = np.asarray(rho, dtype=float)
-    if rho.shape != (mesh.n_faces,):
-        raise ValueError(f"rho must have one value per face, shape ({mesh.n_faces},), "
-                         f"got {rho.shape}")
-    if not np.all(np.isfinite(rho)):
-        raise ValueError("rho has non-finite values")
-    return rho
-
-
 def resolve_method(mesh, method):
     """``method``, with ``"auto"`` resolved: the vertex problem (Eq. 26) on a
     closed mesh, the face problem (Eq. 25) on a mesh with boundary, where
     the vertex problem is ill-posed."""
-    check_choice("method", method, _METHODS)
+    check_choice("method", method, METHODS)
     if method == "auto":
         return "vertex" if mesh.is_closed else "face"
     return method
@@ -115,6 +179,14 @@ def resolve_method(mesh, method):
 
 def _operator_name(operator):
     return operator if isinstance(operator, str) else getattr(operator, "__name__", "custom")
+
+
+def _outside_stacklevel():
+    """The stacklevel of the first caller outside this package, for warnings."""
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("dirac."):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 # ----------------------------------------------------------------------
@@ -164,9 +236,9 @@ def canonicalize(phi, areas):
 def quaternionic_basis(values, vectors, to_face, areas, tol=1e-6):
     """Turn complex eigenpairs (each value twice) into quaternionic ones.
 
-    Within each cluster of equal values (to ``tol`` relative to the largest
-    |value|), quaternionic Gram-Schmidt in the face mass gives orthonormal
-    quaternion eigenvectors, one per quaternionic multiplicity.
+    Within each cluster of equal values (:func:`eigenspaces` with ``tol``),
+    quaternionic Gram-Schmidt in the face mass gives orthonormal quaternion
+    eigenvectors, one per quaternionic multiplicity.
 
     Parameters
     ----------
@@ -193,10 +265,8 @@ def quaternionic_basis(values, vectors, to_face, areas, tol=1e-6):
     """
     x = Q.from_complex(vectors.T)                      # (2p, N/2, 4)
     f = Q.from_complex(to_face(vectors).T)             # (2p, m, 4)
-    scale = np.max(np.abs(values)) if values.size else 1.0
-    cut = np.flatnonzero(np.diff(values) > tol * max(scale, 1e-300)) + 1
     out_vals, out_x, out_f = [], [], []
-    for group in np.split(np.arange(values.size), cut):
+    for group in eigenspaces(values, tol):
         basis_x, basis_f = [], []
         want = group.size // 2
         if want == 0:        # a lone copy at the edge of the computed range
@@ -224,79 +294,23 @@ def quaternionic_basis(values, vectors, to_face, areas, tol=1e-6):
     return np.array(out_vals), np.array(out_x), np.array(out_f)
 
 
-def _constant_kernel(prob):
-    """Constant spinors, per component, that B = D~ A maps to zero, as the
-    extrinsic operator does on closed components: exact lambda = 0
-    eigenvectors, on which both sides of Eqs. 25/26 vanish. Returns (2n, q)."""
-    labels = prob.labels
-    n, c = labels.size, int(labels.max()) + 1
-    K = np.zeros((2 * n, 2 * c), dtype=complex)
-    for slot in (0, 1):
-        K[2 * np.arange(n) + slot, 2 * labels + slot] = 1.0
-    scale = abs(prob.B).sum(axis=1).max()
-    res = np.linalg.norm(prob.B @ K, axis=0) / np.linalg.norm(K, axis=0)
-    return K[:, res <= 1e-10 * scale]
+# ----------------------------------------------------------------------
+# the problems
+class DiracProblem:
+    """A Dirac operator on a mesh, set up once for several solves.
 
-
-class _Problem:
-    """The complex-form matrices shared by Eqs. 25-27 for one mesh:
-    D~ = D - diag(rho), the face mass M, and the averaging A (identity for
-    the face method), with B = D~ A."""
-
-    def __init__(self, mesh, operator, method, rho, averaging):
-        check_mesh(mesh)
-        method = resolve_method(mesh, method)
-        check_choice("averaging", averaging, _AVERAGING)
-        rho = _check_rho(mesh, rho)
-        # operators advertising domain == "vertex" (e.g. the CPS11 baseline)
-        # map vertex quaternions to faces: they are B = D A themselves
-        on_vertices = getattr(operator, "domain", "face") == "vertex"
-        if on_vertices and method != "vertex":
-            raise ValueError(f"operator {_operator_name(operator)!r} acts on vertex "
-                             "quaternions: use method='vertex'")
-        op = dirac_operator(mesh, operator, form="complex").tocsr()
-        P = sp.diags(np.repeat(rho, 2)) if rho is not None else None
-        self.mesh, self.method = mesh, method
-        self.M = mass_matrix(mesh, form="complex")
-        if method == "vertex":
-            self.A = averaging_matrix(mesh, form="complex",
-                                      covariant=averaging == "covariant")
-            if on_vertices:
-                if op.shape != self.A.shape:
-                    raise ValueError(f"a vertex operator must be face <- vertex, complex "
-                                     f"shape {self.A.shape}, got {op.shape}")
-                self.B = op if P is None else op - P @ self.A
-            else:
-                self.B = op @ self.A if P is None else (op - P) @ self.A
-            self.B = self.B.tocsr()
-            self.N = (self.A.conj().T @ self.M @ self.A).tocsr()
-            # N is singular where A is (checkerboard modes of quad meshes);
-            # its lumped form is positive definite and regularises safely
-            self.N_lumped = sp.diags(np.asarray(abs(self.N).sum(axis=1)).ravel()).tocsr()
-            self.labels = mesh.vertex_components
-            self.points = mesh.vertices
-        else:
-            self.A = sp.identity(2 * mesh.n_faces, format="csr")
-            self.B = (op if P is None else op - P).tocsr()
-            self.N = self.N_lumped = self.M.tocsr()
-            self.labels = mesh.face_components
-            self.points = mesh.face_centroids
-
-    def quaternions(self, X):
-        """Unknown and face quaternions of complex-form columns X."""
-        return Q.from_complex(X.T), Q.from_complex((self.A @ X).T)
-
-
-def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
-             averaging="plain"):
-    """The k eigenvalues of smallest magnitude of a Dirac operator.
+    Holds the complex forms of the operator D, the face mass M and the
+    vertex-to-face averaging A (the identity for the face problem), and the
+    orderings and factorisations of the solves made so far: a second
+    :meth:`spectrum` of the same matrices reuses the factorisation, and
+    :meth:`solve_spin` or :meth:`paint` with another rho reuse the ordering
+    (the sparsity pattern does not change with rho). In the spirit of
+    potpourri3d's solver objects; :func:`spectrum`, :func:`solve_spin` and
+    :func:`dirac.paint_curvature` are the one-off forms.
 
     Parameters
     ----------
     mesh : Mesh
-    k : int
-        Number of quaternionic eigenpairs (each eigenvalue counted once per
-        quaternionic multiplicity).
     operator : {"intrinsic", "extrinsic"} or callable
         ``dirac.intrinsic_dirac`` (Eq. 19), ``dirac.extrinsic_dirac``
         (Eq. 13), or any callable ``f(mesh, form)`` returning a quaternionic
@@ -304,133 +318,321 @@ def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
         attribute ``domain = "vertex"`` returns instead a face <- vertex
         operator B that takes the place of D A (e.g.
         ``dirac.baselines.cps11_intrinsic``); it needs ``method="vertex"``.
-    method : {"vertex", "face", "auto"}
-        ``"auto"``: "vertex" on closed meshes, "face" on meshes with
-        boundary. ``"vertex"`` (default): the signed problem of Eq. 26 on vertex
-        quaternions averaged to faces; smooth eigenfunctions on closed
-        meshes. ``"face"``: Eq. 25, ``D phi = lambda M phi`` on faces. On
-        closed meshes the face problem has spurious, non-smooth near-zero
-        modes (+-0.21 on ``icosphere(4)``, whose true first eigenvalue is 1);
-        use it on open meshes: there the vertex problem has no boundary
-        condition, D A acquires a kernel of discrete holomorphic spinors on
-        which both sides of Eq. 26 vanish (they are left out, and an
-        :class:`IllPosedWarning` is issued), and its remaining eigenvalues
-        change under isometric folding, while the face problem keeps the
-        isometry invariance exactly (SPEC.md, "Open meshes").
-    rho : (m,) float array, optional
-        Integrated curvature (units of length): ``D~ = D - diag(rho)``.
+    method : {"auto", "vertex", "face"}
+        ``"vertex"``: the signed problem of Eq. 26 on vertex quaternions
+        averaged to faces; smooth eigenfunctions on closed meshes.
+        ``"face"``: Eq. 25, ``D phi = lambda M phi`` on faces. ``"auto"``
+        (default): vertex on closed meshes, face on meshes with boundary.
+        On closed meshes the face problem has spurious, non-smooth
+        near-zero modes (fermion doubling); on a mesh with boundary the
+        vertex problem has no boundary condition: D A acquires a kernel of
+        discrete holomorphic spinors on which both sides of Eq. 26 vanish
+        (they are left out) and the remaining eigenvalues change under
+        isometric folding, while the face problem keeps the isometry
+        invariance exactly (docs/conventions.md, "Open meshes").
     averaging : {"plain", "covariant"}
-        Vertex-to-face averaging for ``method="vertex"``
+        Vertex-to-face averaging of the vertex problem
         (:func:`dirac.averaging_matrix`): plain (the paper's text) or
         covariant (the authors' code; needed on thin tubes such as the
         figure-eight torus, where plain averaging mixes frames that differ
         by large rotations).
+    ill_posed : {"warn", "ignore", "raise"}
+        What to do when the vertex problem is asked for on a mesh with
+        boundary: an :class:`IllPosedWarning` (default), nothing (for
+        those who want that problem on purpose), or a ValueError.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a mesh that is not a :class:`dirac.Mesh`, unknown names, a vertex
+        operator with the face method.
+    """
+
+    def __init__(self, mesh, *, operator="intrinsic", method="auto", averaging="plain",
+                 ill_posed="warn"):
+        check_mesh(mesh)
+        method = resolve_method(mesh, method)
+        check_choice("averaging", averaging, AVERAGING)
+        check_choice("ill_posed", ill_posed, ILL_POSED)
+        # operators advertising domain == "vertex" (e.g. the CPS11 baseline)
+        # map vertex quaternions to faces: they are B = D A themselves
+        self._on_vertices = getattr(operator, "domain", "face") == "vertex"
+        if self._on_vertices and method != "vertex":
+            raise ValueError(f"operator {_operator_name(operator)!r} acts on vertex "
+                             "quaternions: use method='vertex'")
+        if method == "vertex" and not mesh.is_closed and ill_posed != "ignore":
+            message = ("the vertex-averaged problem (Eq. 26) is ill-posed on a mesh with "
+                       "boundary: without a boundary condition D A has a kernel of discrete "
+                       "holomorphic spinors, on which both sides vanish, and the remaining "
+                       "eigenvalues lose the invariance under isometries; use method='face' "
+                       "(or ill_posed='ignore' to ask for it on purpose)")
+            if ill_posed == "raise":
+                raise ValueError(message)
+            warnings.warn(message, IllPosedWarning, stacklevel=_outside_stacklevel())
+        self.mesh, self.operator, self.method = mesh, operator, method
+        self.averaging = averaging if method == "vertex" else None
+        self._D = dirac_operator(mesh, operator, form="complex").tocsr()
+        self._M = mass_matrix(mesh, form="complex")
+        if method == "vertex":
+            self._A = averaging_matrix(mesh, form="complex",
+                                       covariant=averaging == "covariant")
+            if self._on_vertices and self._D.shape != self._A.shape:
+                raise ValueError(f"a vertex operator must be face <- vertex, complex "
+                                 f"shape {self._A.shape}, got {self._D.shape}")
+            self._N = (self._A.conj().T @ self._M @ self._A).tocsr()
+            # N is singular where A is (checkerboard modes of quad meshes);
+            # its lumped form is positive definite and regularises safely
+            self._N_lumped = sp.diags(np.asarray(abs(self._N).sum(axis=1)).ravel()).tocsr()
+            self._labels = mesh.vertex_components
+            self._points = mesh.vertices
+        else:
+            self._A = sp.identity(2 * mesh.n_faces, format="csr")
+            self._N = self._N_lumped = self._M.tocsr()
+            self._labels = mesh.face_components
+            self._points = mesh.face_centroids
+        self._cache = FactorCache()
+
+    def __repr__(self):
+        setting = f"method {self.method}" + (f", {self.averaging} averaging"
+                                             if self.averaging else "")
+        return f"DiracProblem({_operator_name(self.operator)} operator, {setting}, {self.mesh!r})"
+
+    @property
+    def n_unknowns(self):
+        """Quaternionic unknowns: vertices (vertex problem) or faces (face problem)."""
+        return self._A.shape[1] // 2
+
+    # ------------------------------------------------------------------
+    def _check_rho(self, rho):
+        if rho is None:
+            return None
+        return check_array("rho", rho, (self.mesh.n_faces,), what="one value per face")
+
+    def _B(self, rho):
+        """B = D~ A with D~ = D - diag(rho) (complex form, CSR)."""
+        op, A = self._D, self._A
+        P = sp.diags(np.repeat(rho, 2)) if rho is not None else None
+        if self.method == "face":
+            return (op if P is None else op - P).tocsr()
+        if self._on_vertices:
+            B = op if P is None else op - P @ A
+        else:
+            B = op @ A if P is None else (op - P) @ A
+        return B.tocsr()
+
+    def _constant_kernel(self, B):
+        """Constant spinors, per component, that B = D~ A maps to zero, as the
+        extrinsic operator does on closed components: exact lambda = 0
+        eigenvectors, on which both sides of Eqs. 25/26 vanish. Returns (2n, q)."""
+        labels = self._labels
+        n, c = labels.size, int(labels.max()) + 1
+        K = np.zeros((2 * n, 2 * c), dtype=complex)
+        for slot in (0, 1):
+            K[2 * np.arange(n) + slot, 2 * labels + slot] = 1.0
+        scale = abs(B).sum(axis=1).max()
+        res = np.linalg.norm(B @ K, axis=0) / np.linalg.norm(K, axis=0)
+        return K[:, res <= 1e-10 * scale]
+
+    def quaternions(self, X):
+        """Unknown and face quaternions of complex-form columns X."""
+        return Q.from_complex(X.T), Q.from_complex((self._A @ X).T)
+
+    # ------------------------------------------------------------------
+    def spectrum(self, k, *, rho=None):
+        """The k eigenvalues of smallest magnitude (Eq. 26 or Eq. 25).
+
+        Parameters
+        ----------
+        k : int
+            Number of quaternionic eigenpairs (each eigenvalue counted once per
+            quaternionic multiplicity).
+        rho : (m,) float array, optional
+            Integrated curvature (units of length): ``D~ = D - diag(rho)``.
+
+        Returns
+        -------
+        Spectrum
+
+        Raises
+        ------
+        ValueError
+            For k out of range, rho of the wrong shape.
+        ConvergenceError
+            If the eigensolver does not converge.
+
+        Notes
+        -----
+        Solver: quaternionic block Lanczos (:mod:`dirac.eigensolver`) on the
+        complex form, with a sparse LU ordered by nested dissection of the
+        mesh. It iterates on ``(A^T D~ M^-1 D~ A)^-1 (A^T D~ A)`` (A = I for
+        the face problem), whose eigenvalues of largest magnitude are the
+        reciprocals of the wanted ones; only a positive definite matrix is
+        factorised. On closed components the extrinsic operator maps constant
+        spinors to exactly zero, so both sides vanish on them; they are found
+        explicitly and reported as lambda = 0.
+        """
+        rho = self._check_rho(rho)
+        method, mesh = self.method, self.mesh
+        n_unknowns = self.n_unknowns
+        if (isinstance(k, bool) or not isinstance(k, (int, np.integer))
+                or not 1 <= k <= n_unknowns // 2):
+            raise ValueError(f"k must be an integer in [1, {n_unknowns // 2}] for this mesh "
+                             f"({n_unknowns} {method} quaternions), got {k!r}")
+        k = int(k)
+        areas = mesh.face_areas
+        B = self._B(rho)
+        # Eq. 26, and Eq. 25 as its case A = I (then it reads D M^-1 D phi =
+        # lambda D phi): iterate on the positive definite left-hand side.
+        L = (B.conj().T @ sp.diags(1.0 / self._M.diagonal()) @ B).tocsr()
+        R = self._A.conj().T @ B
+        R = (0.5 * (R + R.conj().T)).tocsr()
+        # L is singular on exact kernels of B (found below): regularise far below
+        # any eigenvalue of interest.
+        delta = 1e-14 * L.diagonal().real.sum() / self._N.diagonal().real.sum()
+        kernel = self._constant_kernel(B)
+        need = k - kernel.shape[1] // 2
+        Lreg = (L + delta * self._N_lumped).tocsr()
+        lam, X = np.zeros(0), np.zeros((L.shape[0], 0), dtype=complex)
+        count = need + 2       # a margin, so that no cluster is cut at the boundary
+        while need > 0:
+            mu, X = eigenpairs(R, Lreg, min(count, L.shape[0] // 2 - 1),
+                               f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
+                               self._points, cache=self._cache)
+            # drop vectors whose face values vanish (A x ~ 0, e.g. the
+            # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
+            # there and their "eigenvalues" only reflect the regularisation
+            face_part = np.real(np.sum(X.conj() * (self._N @ X), axis=0))
+            full = np.real(np.sum(X.conj() * (self._N_lumped @ X), axis=0))
+            good = face_part > 0.05 * full
+            if good.sum() >= 2 * need or count >= L.shape[0] // 2 - 1:
+                X = X[:, good]
+                if kernel.shape[1]:          # keep the refinement off the kernel
+                    BK = self._N_lumped @ kernel
+                    X = X - kernel @ np.linalg.solve(kernel.conj().T @ BK, BK.conj().T @ X)
+                # Rayleigh-Ritz on the J-closure of span(X): exact Kramers pairs
+                # whatever the accuracy of X (the dense solver's copies differ by
+                # up to 1e-5 on ill-conditioned pencils); on faces, with D itself,
+                # which undoes the squared condition number of D M^-1 D and
+                # restores the small eigenvalues
+                Z = np.concatenate([X, J(X)], axis=1)
+                if method == "face":
+                    lam, X = rayleigh_ritz(B, self._M, Z)
+                else:
+                    mu, X = rayleigh_ritz(R, Lreg, Z)
+                    lam = 1.0 / mu
+                break
+            count += need + (~good).sum() // 2
+        lam = np.concatenate([np.zeros(kernel.shape[1]), lam])
+        X = np.concatenate([kernel, X], axis=1)
+        order = np.argsort(lam, kind="stable")
+        values, x, f = quaternionic_basis(lam[order], X[:, order], self._A.__matmul__, areas)
+        if values.size < k:
+            raise ConvergenceError(
+                f"only {values.size} of {k} quaternionic eigenpairs could be resolved "
+                f"for this mesh ({n_unknowns} {method} quaternions); try a smaller k "
+                "or the other method", values=values, vectors=f)
+        keep = np.argsort(np.abs(values), kind="stable")[:k]
+        keep = keep[np.argsort(values[keep], kind="stable")]
+        values, x, f = values[keep], x[keep], f[keep]
+        q = _canonical_rotation(f, areas)[:, None, :]
+        return Spectrum(values=values, phi=Q.mul(f, q),
+                        vertex_phi=Q.mul(x, q) if method == "vertex" else None,
+                        operator=_operator_name(self.operator), method=method,
+                        averaging=self.averaging)
+
+    def solve_spin(self, rho=None):
+        """Solve the Dirac equation ``D phi = rho phi`` in the least-squares
+        sense of Eq. 27 (the building block of spin transformations, Eq. 24).
+
+        Finds the smallest sigma >= 0 of ``A^T D~^* D~ A phi = sigma A^T M A phi``
+        with ``D~ = D - diag(rho)`` (A = identity for the face problem).
+
+        Parameters
+        ----------
+        rho : (m,) float array or None
+            Integrated curvature per face (units of length); None for the
+            operator itself.
+
+        Returns
+        -------
+        SpinSolution
+        """
+        rho = self._check_rho(rho)
+        areas = self.mesh.face_areas
+        B = self._B(rho)
+        L = (B.conj().T @ B).tocsr()
+        delta = 1e-8 * L.diagonal().real.sum() / self._N.diagonal().real.sum()
+        sig, X = eigenpairs(L, self._N, 1, "the singular problem (Eq. 27)", self._points,
+                            sigma=-delta, definite_shift=True, regulariser=self._N_lumped,
+                            cache=self._cache)
+        x = X[:, np.argmin(sig)][:, None]
+        phi_x, phi_f = self.quaternions(x)
+        nrm = np.sqrt(np.sum(areas * np.sum(phi_f[0] ** 2, axis=-1)))
+        q = _canonical_rotation(phi_f[0], areas)
+        r = B @ x[:, 0] / nrm
+        residual = np.sqrt(np.sum(np.abs(r) ** 2 / self._M.diagonal()))
+        return SpinSolution(phi=Q.mul(phi_f[0] / nrm, q),
+                            vertex_phi=Q.mul(phi_x[0] / nrm, q) if self.method == "vertex"
+                            else None,
+                            sigma=float(max(sig.min(), 0.0)), residual=float(residual))
+
+    def paint(self, rho):
+        """Spin transformation with prescribed curvature rho (Figs. 7, 10).
+
+        :meth:`solve_spin` and the spin transformation of its phi
+        (:func:`dirac.spin_transform`); see :func:`dirac.paint_curvature`.
+
+        Parameters
+        ----------
+        rho : (m,) float array
+            Integrated curvature per face, units of length.
+
+        Returns
+        -------
+        dirac.SpinTransformation
+            With ``solution`` the :class:`SpinSolution` (its sigma and the
+            residual of the Dirac equation).
+        """
+        check_spin_operator(self.operator)
+        solution = self.solve_spin(rho)
+        return replace(_spin_transform(self.mesh, solution.phi, self.operator),
+                       solution=solution)
+
+
+def spectrum(mesh, k, *, rho=None, operator="intrinsic", method="auto", averaging="plain",
+             ill_posed="warn"):
+    """The k eigenvalues of smallest magnitude of a Dirac operator.
+
+    ``DiracProblem(mesh, operator=..., method=..., averaging=...,
+    ill_posed=...).spectrum(k, rho=rho)``: see :class:`DiracProblem` for the
+    options and :meth:`DiracProblem.spectrum` for the solve.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    k : int
+        Number of quaternionic eigenpairs (each eigenvalue counted once per
+        quaternionic multiplicity).
+    rho : (m,) float array, optional
+        Integrated curvature (units of length): ``D~ = D - diag(rho)``.
+    operator, method, averaging, ill_posed
+        As in :class:`DiracProblem`.
 
     Returns
     -------
     Spectrum
-
-    Raises
-    ------
-    ValueError
-        For k out of range, unknown names, rho of the wrong shape.
-    ConvergenceError
-        If the eigensolver does not converge.
-
-    Notes
-    -----
-    Solver: quaternionic block Lanczos (:mod:`dirac.eigensolver`) on the
-    complex form, with a sparse LU ordered by nested dissection of the
-    mesh. It iterates on ``(A^T D~ M^-1 D~ A)^-1 (A^T D~ A)`` (A = I for
-    the face problem), whose eigenvalues of largest magnitude are the
-    reciprocals of the wanted ones; only a positive definite matrix is
-    factorised.
-    On closed components the extrinsic operator maps constant spinors to
-    exactly zero, so both sides vanish on them; they are found explicitly
-    and reported as lambda = 0.
     """
-    prob = _Problem(mesh, operator, method, rho, averaging)
-    method = prob.method
-    if method == "vertex" and not mesh.is_closed:
-        warnings.warn(
-            "the vertex-averaged problem (Eq. 26) is ill-posed on a mesh with "
-            "boundary: without a boundary condition D A has a kernel of discrete "
-            "holomorphic spinors, on which both sides vanish, and the remaining "
-            "eigenvalues lose the invariance under isometries; use method='face'",
-            IllPosedWarning, stacklevel=2)
-    n_unknowns = prob.A.shape[1] // 2
-    if (isinstance(k, bool) or not isinstance(k, (int, np.integer))
-            or not 1 <= k <= n_unknowns // 2):
-        raise ValueError(f"k must be an integer in [1, {n_unknowns // 2}] for this mesh "
-                         f"({n_unknowns} {method} quaternions), got {k!r}")
-    k = int(k)
-    areas = mesh.face_areas
-    # Eq. 26, and Eq. 25 as its case A = I (then it reads D M^-1 D phi =
-    # lambda D phi): iterate on the positive definite left-hand side.
-    L = (prob.B.conj().T @ sp.diags(1.0 / prob.M.diagonal()) @ prob.B).tocsr()
-    R = prob.A.conj().T @ prob.B
-    R = (0.5 * (R + R.conj().T)).tocsr()
-    # L is singular on exact kernels of B (found below): regularise far below
-    # any eigenvalue of interest.
-    delta = 1e-14 * L.diagonal().real.sum() / prob.N.diagonal().real.sum()
-    kernel = _constant_kernel(prob)
-    need = k - kernel.shape[1] // 2
-    Lreg = (L + delta * prob.N_lumped).tocsr()
-    lam, X = np.zeros(0), np.zeros((L.shape[0], 0), dtype=complex)
-    nev = need + 2       # a margin, so that no cluster is cut at the boundary
-    while need > 0:
-        mu, X = eigenpairs(R, Lreg, min(nev, L.shape[0] // 2 - 1),
-                           f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
-                           prob.points)
-        # drop vectors whose face values vanish (A x ~ 0, e.g. the
-        # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
-        # there and their "eigenvalues" only reflect the regularisation
-        face_part = np.real(np.sum(X.conj() * (prob.N @ X), axis=0))
-        full = np.real(np.sum(X.conj() * (prob.N_lumped @ X), axis=0))
-        good = face_part > 0.05 * full
-        if good.sum() >= 2 * need or nev >= L.shape[0] // 2 - 1:
-            X = X[:, good]
-            if kernel.shape[1]:          # keep the refinement off the kernel
-                BK = prob.N_lumped @ kernel
-                X = X - kernel @ np.linalg.solve(kernel.conj().T @ BK, BK.conj().T @ X)
-            # Rayleigh-Ritz on the J-closure of span(X): exact Kramers pairs
-            # whatever the accuracy of X (the dense solver's copies differ by
-            # up to 1e-5 on ill-conditioned pencils); on faces, with D itself,
-            # which undoes the squared condition number of D M^-1 D and
-            # restores the small eigenvalues
-            Z = np.concatenate([X, J(X)], axis=1)
-            if method == "face":
-                lam, X = rayleigh_ritz(prob.B, prob.M, Z)
-            else:
-                mu, X = rayleigh_ritz(R, Lreg, Z)
-                lam = 1.0 / mu
-            break
-        nev += need + (~good).sum() // 2
-    lam = np.concatenate([np.zeros(kernel.shape[1]), lam])
-    X = np.concatenate([kernel, X], axis=1)
-    order = np.argsort(lam, kind="stable")
-    values, x, f = quaternionic_basis(lam[order], X[:, order], prob.A.__matmul__, areas)
-    if values.size < k:
-        raise ConvergenceError(
-            f"only {values.size} of {k} quaternionic eigenpairs could be resolved "
-            f"for this mesh ({n_unknowns} {method} quaternions); try a smaller k "
-            "or the other method")
-    keep = np.argsort(np.abs(values), kind="stable")[:k]
-    keep = keep[np.argsort(values[keep], kind="stable")]
-    values, x, f = values[keep], x[keep], f[keep]
-    q = _canonical_rotation(f, areas)[:, None, :]
-    return Spectrum(values=values, phi=Q.mul(f, q),
-                    vertex_phi=Q.mul(x, q) if method == "vertex" else None,
-                    operator=_operator_name(operator), method=method,
-                    averaging=averaging if method == "vertex" else None)
+    return DiracProblem(mesh, operator=operator, method=method, averaging=averaging,
+                        ill_posed=ill_posed).spectrum(k, rho=rho)
 
 
-def solve_spin(mesh, rho, operator="intrinsic", method="vertex", averaging="plain"):
+def solve_spin(mesh, rho, *, operator="intrinsic", method="auto", averaging="plain",
+               ill_posed="warn"):
     """Solve the Dirac equation ``D phi = rho phi`` in the least-squares
     sense of Eq. 27 (the building block of spin transformations, Eq. 24).
 
-    Finds the smallest sigma >= 0 of ``A^T D~^* D~ A phi = sigma A^T M A phi``
-    with ``D~ = D - diag(rho)`` (A = identity for ``method="face"``).
+    ``DiracProblem(mesh, ...).solve_spin(rho)``: see :class:`DiracProblem`
+    and :meth:`DiracProblem.solve_spin`.
 
     Parameters
     ----------
@@ -438,28 +640,12 @@ def solve_spin(mesh, rho, operator="intrinsic", method="vertex", averaging="plai
     rho : (m,) float array or None
         Integrated curvature per face (units of length); None for the
         operator itself.
-    operator : {"intrinsic", "extrinsic"} or callable
-    method : {"vertex", "face", "auto"}
-        As in :func:`spectrum`; use "face" on open meshes.
-    averaging : {"plain", "covariant"}
+    operator, method, averaging, ill_posed
+        As in :class:`DiracProblem`.
 
     Returns
     -------
     SpinSolution
     """
-    prob = _Problem(mesh, operator, method, rho, averaging)
-    method = prob.method
-    areas = mesh.face_areas
-    L = (prob.B.conj().T @ prob.B).tocsr()
-    delta = 1e-8 * L.diagonal().real.sum() / prob.N.diagonal().real.sum()
-    sig, X = eigenpairs(L, prob.N, 1, "the singular problem (Eq. 27)", prob.points,
-                        sigma=-delta, definite_shift=True, regulariser=prob.N_lumped)
-    x = X[:, np.argmin(sig)][:, None]
-    phi_x, phi_f = prob.quaternions(x)
-    nrm = np.sqrt(np.sum(areas * np.sum(phi_f[0] ** 2, axis=-1)))
-    q = _canonical_rotation(phi_f[0], areas)
-    r = prob.B @ x[:, 0] / nrm
-    residual = np.sqrt(np.sum(np.abs(r) ** 2 / prob.M.diagonal()))
-    return SpinSolution(phi=Q.mul(phi_f[0] / nrm, q),
-                        vertex_phi=Q.mul(phi_x[0] / nrm, q) if method == "vertex" else None,
-                        sigma=float(max(sig.min(), 0.0)), residual=float(residual))
+    return DiracProblem(mesh, operator=operator, method=method, averaging=averaging,
+                        ill_posed=ill_posed).solve_spin(rho)

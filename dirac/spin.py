@@ -20,21 +20,55 @@ Where phi comes from is the business of the applications:
 (minimal surfaces, Appendix A).
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from . import quaternion as Q
-from .checks import check_mesh, check_phi, check_spin_operator
+from .checks import check_array, check_mesh, check_phi, check_spin_operator
 from .mesh import Mesh
 from .operators import hyperedges
 
-__all__ = ["spin_edge_vectors", "integrate_edges", "spin_transform"]
+__all__ = ["SpinTransformation", "spin_edge_vectors", "integrate_edges", "spin_transform"]
+
+
+@dataclass(frozen=True)
+class SpinTransformation:
+    """The result of a spin transformation (:func:`spin_transform` and the
+    applications built on it).
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The new surface: same faces, new positions, centred, with the
+        input's total area.
+    phi : (m, 4) float array
+        The face quaternions that were applied.
+    closing_residual : float
+        ``|G V - t| / |t|`` of :func:`integrate_edges`: how far the
+        transformed edges are from closing up around the faces (0 for an
+        exact solution of the Dirac equation on a simply connected mesh).
+    eigenvalue : float or None
+        The Dirac eigenvalue of phi, where phi is an eigenfunction
+        (:func:`dirac.dirac_immersion`).
+    solution : dirac.SpinSolution or None
+        The solution of Eq. 27 phi came from, where it was prescribed
+        curvature (:func:`dirac.paint_curvature`): its ``sigma`` and the
+        ``residual`` of the Dirac equation.
+    """
+
+    mesh: Mesh
+    phi: np.ndarray
+    closing_residual: float
+    eigenvalue: float | None = None
+    solution: object = None
 
 
 # ----------------------------------------------------------------------
 # edges and positions
-def spin_edge_vectors(mesh, phi, operator="intrinsic"):
+def spin_edge_vectors(mesh, phi, *, operator="intrinsic"):
     """New edge vectors of the spin transformation phi (Eqs. 15, 21).
 
     Interior edges: ``Im(conj(phi_i) E_ij phi_j)`` with the hyperedges of
@@ -65,7 +99,10 @@ def spin_edge_vectors(mesh, phi, operator="intrinsic"):
     """
     check_mesh(mesh)
     check_spin_operator(operator)
-    phi = check_phi(mesh, phi)
+    return _edge_vectors(mesh, check_phi(mesh, phi), operator)
+
+
+def _edge_vectors(mesh, phi, operator):
     E = hyperedges(mesh, intrinsic=operator == "intrinsic")
     i, j = mesh.dual_faces.T
     interior = Q.vector_part(Q.mul(Q.mul(Q.conj(phi[i]), E), phi[j]))
@@ -93,7 +130,7 @@ def _incidence(mesh):
                          shape=(a.size, mesh.n_vertices))
 
 
-def integrate_edges(mesh, edge_vectors, weights=None):
+def integrate_edges(mesh, edge_vectors, *, weights=None):
     """Vertex positions whose edges best fit the given edge vectors.
 
     Solves ``v_b - v_a = t_ab`` over all edges (a, b) of ``mesh.edges`` in
@@ -126,16 +163,16 @@ def integrate_edges(mesh, edge_vectors, weights=None):
         vectors close up around every face of a simply connected mesh.
     """
     check_mesh(mesh)
-    t = np.asarray(edge_vectors, dtype=float)
-    if t.shape != (mesh.edges.shape[0], 3):
-        raise ValueError(f"edge_vectors must have shape ({mesh.edges.shape[0]}, 3), "
-                         f"one row per edge of mesh.edges, got {t.shape}")
-    if not np.all(np.isfinite(t)):
-        raise ValueError("edge_vectors has non-finite values")
-    w = np.ones(t.shape[0]) if weights is None else np.asarray(weights, dtype=float)
-    if w.shape != (t.shape[0],) or not np.all(np.isfinite(w)):
-        raise ValueError(f"weights must be finite, one per edge, shape ({t.shape[0]},), "
-                         f"got {w.shape}")
+    n_edges = mesh.edges.shape[0]
+    t = check_array("edge_vectors", edge_vectors, (n_edges, 3),
+                    what="one row per edge of mesh.edges")
+    w = None if weights is None else check_array("weights", weights, (n_edges,),
+                                                 what="one per edge")
+    return _integrate(mesh, t, w)
+
+
+def _integrate(mesh, t, w=None):
+    w = np.ones(t.shape[0]) if w is None else w
     G = _incidence(mesh)
     GtW = G.T @ sp.diags(w)
     component = mesh.vertex_components
@@ -154,7 +191,7 @@ def integrate_edges(mesh, edge_vectors, weights=None):
     return V + (shift / count)[component], float(residual)
 
 
-def spin_transform(mesh, phi, operator="intrinsic", return_residual=False):
+def spin_transform(mesh, phi, *, operator="intrinsic"):
     """Apply a spin transformation and rebuild the vertex positions.
 
     The new edge vectors (:func:`spin_edge_vectors`, Eqs. 15, 21) are
@@ -172,17 +209,12 @@ def spin_transform(mesh, phi, operator="intrinsic", return_residual=False):
         Which hyperedges are transformed: Eq. 21 (for solutions of
         ``D phi = rho phi`` with the intrinsic D, Eq. 20) or Eq. 15 (for
         the extrinsic D_f, Eq. 14).
-    return_residual : bool
-        Also return the relative least-squares residual.
 
     Returns
     -------
-    Mesh
-        Same faces, new positions (units of length, area of the input).
-    residual : float, only if ``return_residual``
-        ``|G V - t| / |t|`` of :func:`integrate_edges`: how far the
-        transformed edges are from closing up (0 for an exact solution of
-        the Dirac equation on a simply connected mesh).
+    SpinTransformation
+        The new mesh (same faces, units of length, area of the input), phi
+        and the closing residual.
 
     Raises
     ------
@@ -190,11 +222,19 @@ def spin_transform(mesh, phi, operator="intrinsic", return_residual=False):
         For phi of the wrong shape, non-finite or vanishing on a face, an
         unknown operator, or a result with degenerate faces.
     """
-    V, residual = integrate_edges(mesh, spin_edge_vectors(mesh, phi, operator))
+    check_mesh(mesh)
+    check_spin_operator(operator)
+    return _transform(mesh, check_phi(mesh, phi), operator)
+
+
+def _transform(mesh, phi, operator):
+    """:func:`spin_transform` for arguments already validated (the
+    applications' kernel)."""
+    V, residual = _integrate(mesh, _edge_vectors(mesh, phi, operator))
     V -= V.mean(axis=0)
     try:
         area = Mesh(V, mesh.faces).total_area
     except ValueError as err:
         raise ValueError(f"the spin transformation degenerates faces: {err}") from None
     out = Mesh(V * np.sqrt(mesh.total_area / area), mesh.faces)
-    return (out, residual) if return_residual else out
+    return SpinTransformation(mesh=out, phi=phi, closing_residual=residual)

@@ -14,6 +14,13 @@ def random_rotation(rng):
     return R * np.sign(np.linalg.det(R))
 
 
+def euler_rotation(sequence, angles):
+    """Rotation matrix (3, 3) from Euler angles in radians, in scipy's
+    convention (``"ZYZ"``: intrinsic, ``Rz(a) Ry(b) Rz(c)``; ``"xyz"``:
+    extrinsic, ``Rz(c) Ry(b) Rx(a)``)."""
+    return Rotation.from_euler(sequence, angles).as_matrix()
+
+
 def axis_rotation(axis, angle):
     """Rotation matrix (3, 3) about an axis by an angle in radians (Rodrigues)."""
     axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)

@@ -10,7 +10,6 @@ import dirac
 from dirac import baselines as bl
 from dirac import quaternion as Q
 from dirac import shapes
-from dirac.baselines._common import vertex_mass
 from dirac.operators import averaging_matrix, intrinsic_dirac
 from helpers import lumpy_sphere, rigid
 
@@ -52,7 +51,7 @@ def test_cps11_dirac_annihilates_constants_and_has_the_right_shape():
     # on the unit sphere the constant spinors are the whole near-kernel
     sphere = shapes.icosphere(2)
     Ds = bl.cps11_dirac(sphere, form="complex")
-    N = sp.diags(np.repeat(vertex_mass(sphere), 2))
+    N = sp.diags(np.repeat(bl.vertex_mass(sphere), 2))
     Mf = sp.diags(np.repeat(sphere.face_areas, 2))
     s = scipy.linalg.eigvalsh((Ds.conj().T @ Mf @ Ds).toarray(), N.toarray())
     assert np.all(np.abs(s[:2]) < 1e-10) and s[2] > 0.5   # one quaternionic zero
@@ -95,8 +94,9 @@ def test_cps11_rejects_bad_input():
                                   shapes.torus(1.0, 0.4, 16, 8)],
                          ids=["noisy_sphere", "torus"])
 def test_cps11_zero_rho_is_a_similarity(mesh):
-    out, lam, s = bl.cps11_spin_transform(mesh, return_quaternions=True)
-    assert s < 1e-10
+    result = bl.cps11_spin_transform(mesh)
+    out, lam, s = result.mesh, result.quaternions, result.sigma
+    assert s < 1e-10 and result.closing_residual < 1e-10
     assert procrustes_error(out.vertices, mesh.vertices) < 1e-9
     assert np.isclose(out.total_area, mesh.total_area)
     # lambda is constant, and canonicalised to 1: no rotation at all
@@ -118,13 +118,13 @@ def test_cps11_recovers_a_moebius_image_of_the_sphere():
     target = sphere.with_vertices(Y)
     h = dirac.mean_curvature_half_density
     rho = (h(target) - h(sphere)) * np.sqrt(sphere.face_areas)
-    out = bl.cps11_spin_transform(sphere, rho)
+    out = bl.cps11_spin_transform(sphere, rho).mesh
     before = procrustes_error(sphere.vertices, target.vertices)
     after = procrustes_error(out.vertices, target.vertices)
     print(f"\nMoebius painting: similarity error {before:.4f} -> {after:.4f}")
     assert before > 0.4 and after < 0.02
     # the same in CPS11's own units: a pointwise density, rho / A
-    out2 = bl.cps11_spin_transform(sphere, rho / sphere.face_areas, density=True)
+    out2 = bl.cps11_spin_transform(sphere, rho / sphere.face_areas, density=True).mesh
     assert np.allclose(out2.vertices, out.vertices, atol=1e-6)
 
 
@@ -159,11 +159,11 @@ def test_baseline_spectrum_reproduces_dirac_spectrum_for_face_operators():
     mesh = shapes.noisy_sphere(2, 0.05, seed=2)
 
     def composed(m, form="real"):
-        return intrinsic_dirac(m, form) @ averaging_matrix(m, form)
+        return intrinsic_dirac(m, form=form) @ averaging_matrix(m, form=form)
     composed.domain = "vertex"
 
-    ours = dirac.spectrum(mesh, 6, "intrinsic")
-    again = bl.baseline_spectrum(mesh, 6, composed)
+    ours = dirac.spectrum(mesh, 6, operator="intrinsic")
+    again = bl.baseline_spectrum(mesh, 6, operator=composed)
     assert np.allclose(again.values, ours.values, rtol=1e-8)
 
 
@@ -200,7 +200,7 @@ def test_cps11_intrinsic_is_more_sensitive_to_the_meshing_than_ours():
     rows = []
     for name, (make, expect_ours_better) in SPHERES.items():
         mesh = make()
-        ours = _sphere_deviation(dirac.spectrum(mesh, 12, "intrinsic").values)
+        ours = _sphere_deviation(dirac.spectrum(mesh, 12, operator="intrinsic").values)
         theirs = _sphere_deviation(bl.baseline_spectrum(mesh, 12).values)
         rows.append((name, mesh.n_vertices, dirac.willmore_energy(mesh), ours, theirs,
                      expect_ours_better))
@@ -226,7 +226,7 @@ def test_relative_dirac_endpoints():
     mesh = shapes.noisy_sphere(1, 0.1, seed=0)
     scale = 1.0 / np.sqrt(mesh.total_area)
     unit = mesh.with_vertices(mesh.vertices * scale)
-    L = bl._common.cotan_laplacian(unit)
+    L = bl.cotan_laplacian(unit)
     R0 = bl.relative_dirac(mesh, tau=0.0)
     assert abs(R0 - sp.kron(L, sp.identity(4))).max() < 1e-12
     R1 = bl.relative_dirac(mesh, tau=1.0).toarray()
@@ -244,7 +244,7 @@ def test_relative_dirac_spectrum_at_tau_zero_is_the_laplacian():
     values, psi = bl.relative_dirac_spectrum(mesh, 4, tau=0.0)
     lap, _ = bl.laplace_spectrum(mesh, 4, mass="barycentric")
     assert np.allclose(values, lap * mesh.total_area, atol=1e-8)
-    a = vertex_mass(mesh.with_vertices(mesh.vertices / np.sqrt(mesh.total_area)))
+    a = bl.vertex_mass(mesh.with_vertices(mesh.vertices / np.sqrt(mesh.total_area)))
     gram = np.einsum("i,kic,lic->kl", a, psi, psi)
     assert np.allclose(gram, np.eye(4), atol=1e-8)
 
@@ -262,12 +262,12 @@ def test_ljc17_signature_changes_under_rotation_not_translation():
     """Ye et al. Sec. 5.4: the component sum of LJC17's signature is not
     invariant under rigid motions."""
     mesh = shapes.noisy_sphere(2, 0.1, seed=0)
-    s = bl.ljc17_signature(mesh, n_eigs=20, n_energies=30, tau=0.5)
+    s = bl.ljc17_signature(mesh, 20, n_energies=30, tau=0.5)
     assert s.shape == (mesh.n_vertices, 30)
     moved = mesh.with_vertices(mesh.vertices + [1.0, -2.0, 0.5])
-    assert np.allclose(bl.ljc17_signature(moved, 20, 30, tau=0.5), s, atol=1e-8 * s.max())
+    assert np.allclose(bl.ljc17_signature(moved, 20, n_energies=30, tau=0.5), s, atol=1e-8 * s.max())
     turned = rigid(mesh)
-    change = np.linalg.norm(bl.ljc17_signature(turned, 20, 30, tau=0.5) - s) / np.linalg.norm(s)
+    change = np.linalg.norm(bl.ljc17_signature(turned, 20, n_energies=30, tau=0.5) - s) / np.linalg.norm(s)
     print(f"\nLJC17 signature: relative change under a rotation {change:.3f}")
     assert change > 0.1
 
@@ -287,7 +287,9 @@ def test_cps13_projection():
 
 def test_conformal_willmore_flow_small_step_decreases_willmore_on_bunny():
     bunny = dirac.load_mesh("bunny")
-    meshes = bl.conformal_willmore_flow(bunny, tau=0.05, steps=2, progress=False)
+    flow = bl.conformal_willmore_flow(bunny, tau=0.05, iterations=2, progress=False)
+    meshes = flow.meshes
+    assert flow.stopped is None
     W = [dirac.willmore_energy(m) for m in meshes]
     print(f"\nbunny, tau = 0.05: W = {np.round(W, 2).tolist()}")
     assert len(meshes) == 3 and np.all(np.diff(W) < 0)
@@ -306,10 +308,10 @@ def test_conformal_willmore_flow_big_step():
     """Fig. 15, tau = 1/2: a smooth shape flows quickly towards the round
     sphere; on a hard shape (teddy: nearly folded edges, W ~ 2300) the big
     explicit step is unstable and W jumps up."""
-    smooth = [dirac.willmore_energy(m)
-              for m in bl.conformal_willmore_flow(_blob(), tau=0.5, steps=3, progress=False)]
+    smooth = [dirac.willmore_energy(m) for m in bl.conformal_willmore_flow(
+        _blob(), tau=0.5, iterations=3, progress=False).meshes]
     hard = [dirac.willmore_energy(m) for m in bl.conformal_willmore_flow(
-        dirac.load_mesh("teddy"), tau=0.5, steps=3, progress=False)]
+        dirac.load_mesh("teddy"), tau=0.5, iterations=3, progress=False).meshes]
     print(f"\nblob,  tau = 1/2: W = {np.round(smooth, 2).tolist()}")
     print(f"teddy, tau = 1/2: W = {np.round(hard, 2).tolist()}")
     assert np.all(np.diff(smooth) < 0) and smooth[-1] < 13.0
@@ -318,9 +320,9 @@ def test_conformal_willmore_flow_big_step():
 
 def test_conformal_willmore_flow_validates():
     with pytest.raises(ValueError):
-        bl.conformal_willmore_flow(shapes.icosphere(1), tau=-1.0, steps=1, progress=False)
+        bl.conformal_willmore_flow(shapes.icosphere(1), tau=-1.0, iterations=1, progress=False)
     with pytest.raises(ValueError):
-        bl.conformal_willmore_flow(shapes.icosphere(1), tau=0.1, steps=0, progress=False)
+        bl.conformal_willmore_flow(shapes.icosphere(1), tau=0.1, iterations=0, progress=False)
 
 
 # ----------------------------------------------------------------------
@@ -332,11 +334,12 @@ def test_laplace_spectrum_on_the_unit_sphere():
     assert np.allclose(values[1:4], 2.0, rtol=0.02)
     assert np.allclose(values[4:9], 6.0, rtol=0.02)
     assert np.all(np.diff(values) >= -1e-12)
-    m = vertex_mass(mesh, "voronoi")
-    assert np.allclose(vectors.T @ (m[:, None] * vectors), np.eye(9), atol=1e-8)
-    mag = np.round(np.abs(vectors) / np.abs(vectors).max(axis=0), 10)
-    big = np.argmax(mag, axis=0)                 # lowest index among the largest
-    assert np.all(vectors[big, np.arange(9)] > 0)
+    m = bl.vertex_mass(mesh, "voronoi")
+    assert vectors.shape == (9, mesh.n_vertices)       # one eigenvector per row
+    assert np.allclose(vectors @ (m[:, None] * vectors.T), np.eye(9), atol=1e-8)
+    mag = np.round(np.abs(vectors) / np.abs(vectors).max(axis=1, keepdims=True), 10)
+    big = np.argmax(mag, axis=1)                 # lowest index among the largest
+    assert np.all(vectors[np.arange(9), big] > 0)
     vb, _ = bl.laplace_spectrum(mesh, 4, mass="barycentric")
     assert np.allclose(vb[1:4], 2.0, rtol=0.03)
 
@@ -344,11 +347,11 @@ def test_laplace_spectrum_on_the_unit_sphere():
 def test_laplace_spectrum_dense_and_sparse_paths_agree():
     mesh = shapes.noisy_sphere(3, 0.05, seed=0)          # 642 vertices: sparse path
     values, vectors = bl.laplace_spectrum(mesh, 6)
-    L = bl._common.cotan_laplacian(mesh).toarray()
-    m = vertex_mass(mesh, "voronoi")
+    L = bl.cotan_laplacian(mesh).toarray()
+    m = bl.vertex_mass(mesh, "voronoi")
     ref = scipy.linalg.eigh(L, np.diag(m), eigvals_only=True)[:6]
     assert np.allclose(values, ref, atol=1e-8)
-    assert np.allclose(L @ vectors, m[:, None] * vectors * values, atol=1e-7)
+    assert np.allclose(L @ vectors.T, m[:, None] * vectors.T * values, atol=1e-7)
 
 
 def test_laplace_spectrum_validates():
@@ -361,9 +364,9 @@ def test_laplace_spectrum_validates():
 
 def test_laplace_reconstruction():
     m = shapes.icosphere(3)
-    assert dirac.align(bl.laplace_reconstruction(m, 4), m)[1] < 1e-4
+    assert dirac.align(bl.laplace_reconstruction(m, 4), m).error < 1e-4
     lumpy = lumpy_sphere()
-    errors = [dirac.align(bl.laplace_reconstruction(lumpy, k), lumpy)[1] for k in (4, 16, 64, 150)]
+    errors = [dirac.align(bl.laplace_reconstruction(lumpy, k), lumpy).error for k in (4, 16, 64, 150)]
     assert np.all(np.diff(errors) < 0)
     with pytest.raises(ValueError, match="larger k"):
         bl.laplace_reconstruction(m, 1)

@@ -1,10 +1,10 @@
-"""The shared integer validation."""
+"""The shared argument validation (dirac.checks)."""
 
 import numpy as np
 import pytest
 
 from dirac import shapes
-from dirac.checks import check_int, check_number
+from dirac.checks import check_array, check_int, check_number
 
 
 def test_accepts_integers_in_range():
@@ -44,3 +44,29 @@ def test_number_inside_is_returned_as_float():
     assert type(check_number("tau", np.float32(0.5), 0, 1)) is float
     with pytest.raises(ValueError, match=r"tau must be a number in \(0, inf\)"):
         check_number("tau", np.inf, 0, np.inf, closed=(False, False))
+
+
+# ----------------------------------------------------------------------
+# arrays
+def test_check_array_returns_float_arrays_of_the_shape():
+    out = check_array("rho", [1, 2, 3], (3,))
+    assert out.dtype == np.float64 and out.shape == (3,)
+    assert check_array("phi", np.ones((2, 5, 4)), (..., 5, 4)).shape == (2, 5, 4)
+    assert check_array("phi", np.ones((5, 4)), (..., 5, 4)).shape == (5, 4)
+    assert check_array("V", np.ones((7, 3)), (None, 3)).shape == (7, 3)
+
+
+@pytest.mark.parametrize("value, shape, error, message", [
+    (np.ones(4), (3,), ValueError, r"rho must have shape \(3,\), one value per face, got \(4,\)"),
+    (np.ones((3, 1)), (3,), ValueError, r"got \(3, 1\)"),
+    (np.ones((5, 3)), (..., 5, 4), ValueError, r"\(\.\.\., 5, 4\)"),
+    (np.ones(4), (None, 3), ValueError, r"\(any, 3\)"),
+    ([1.0, np.nan, 2.0], (3,), ValueError, "non-finite"),
+    ([1.0, np.inf, 2.0], (3,), ValueError, "non-finite"),
+    (np.ones(3) + 1j, (3,), TypeError, "real"),
+    (["a", "b", "c"], (3,), TypeError, "real array"),
+    (None, (3,), TypeError, "real array"),
+])
+def test_check_array_rejects(value, shape, error, message):
+    with pytest.raises(error, match=message):
+        check_array("rho", value, shape, what="one value per face")

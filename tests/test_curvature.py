@@ -204,3 +204,39 @@ def test_gaussian_curvature_density_independent_route():
     np.testing.assert_allclose(C.gaussian_curvature_density(m), expected, rtol=1e-9)
     with pytest.raises(ValueError, match="triangle"):
         C.gaussian_curvature_density(shapes.uv_sphere(6, 8, quads=True))
+
+
+# ----------------------------------------------------------------------
+# derived per-face measures
+def test_relative_mean_curvature():
+    """|H_i| / perimeter_i: 0 on a plane; on the unit icosphere H_i ~ A_i
+    (H = 1), so the measure is A_i / perimeter_i; scale free."""
+    flat = shapes.folded_plane(n=5, folds=0)
+    assert np.all(C.relative_mean_curvature(flat) == 0)
+    sphere = shapes.icosphere(2)
+    F = sphere.faces
+    V = sphere.vertices
+    perimeter = np.linalg.norm(V[np.roll(F, -1, axis=1)] - V[F], axis=2).sum(axis=1)
+    expected = np.abs(C.mean_curvature(sphere)) / perimeter
+    assert np.allclose(C.relative_mean_curvature(sphere), expected, rtol=1e-13)
+    big = sphere.with_vertices(7.0 * V)
+    assert np.allclose(C.relative_mean_curvature(big), expected, rtol=1e-12)
+    quads = shapes.uv_sphere(6, 12, quads=True)                 # polygons of 3 and 4 sides
+    H = np.linspace(-1.0, 2.0, quads.n_faces)
+    perimeter = [np.linalg.norm(quads.vertices[f] - quads.vertices[np.roll(f, -1)], axis=1).sum()
+                 for f in quads.faces]
+    assert np.allclose(C.relative_mean_curvature(quads, H), np.abs(H) / perimeter, rtol=1e-13)
+    with pytest.raises(ValueError, match="one value per face"):
+        C.relative_mean_curvature(sphere, np.ones(3))
+
+
+def test_integrated_densities():
+    m = shapes.noisy_sphere(1, 0.1, seed=2)
+    d = np.linspace(-1, 1, m.n_faces)
+    assert np.allclose(C.integrate_density(m, d), d * m.face_areas)
+    assert np.allclose(C.integrate_half_density(m, d), d * np.sqrt(m.face_areas))
+    # the half-density of a mesh integrates back to its mean curvature (Eq. 10)
+    h = C.mean_curvature_half_density(m)
+    assert np.allclose(C.integrate_half_density(m, h), C.mean_curvature(m), rtol=1e-14)
+    with pytest.raises(ValueError, match="one value per face"):
+        C.integrate_density(m, d[:-1])

@@ -10,7 +10,7 @@ from dirac import descriptors as ds
 from dirac import quaternion as Q
 from dirac import shapes
 from dirac.descriptors import invariants
-from dirac.baselines._common import vertex_mass
+from dirac.baselines import vertex_mass
 from dirac.spectra import spectrum
 from helpers import axis_rotation, lumpy_sphere, rigid
 
@@ -23,8 +23,8 @@ def noisy():
 @pytest.fixture(scope="module")
 def dirac_spectra(noisy):
     turned = rigid(noisy)
-    return (noisy, dirac.spectrum(noisy, 16, "intrinsic"),
-            turned, dirac.spectrum(turned, 16, "intrinsic"))
+    return (noisy, dirac.spectrum(noisy, 16, operator="intrinsic"),
+            turned, dirac.spectrum(turned, 16, operator="intrinsic"))
 
 
 def test_wks_is_positive_normalised_and_rigid_invariant(noisy):
@@ -48,7 +48,7 @@ def test_kernel_signature_formula():
     W = np.exp(-(e[:, None] - logs) ** 2 / (2 * sigma ** 2))
     assert np.allclose(s[0], (W @ [1.0, 2.0, 3.0]) / W.sum(1))     # zero mode skipped
     # signed eigenvalues enter through |lambda|
-    assert np.allclose(ds.kernel_signature(-values, feats, 3, 2.0), s)
+    assert np.allclose(ds.kernel_signature(-values, feats, n_energies=3, variance=2.0), s)
 
 
 def test_kernel_signature_validates():

@@ -22,8 +22,11 @@ R = axis_rotation([1.0, -2.0, 0.5], 0.7)
 # Dirac immersions (Sec. 5.3)
 def test_first_dirac_immersion_of_sphere_is_round():
     m = shapes.icosphere(3)
-    x = dirac_immersion(m)
-    assert align(x, m)[1] < 1e-3
+    result = dirac_immersion(m)
+    x = result.mesh
+    assert align(x, m).error < 1e-3
+    assert result.eigenvalue == pytest.approx(1.0, abs=0.01)       # unit sphere: lambda_1 = 1
+    assert result.closing_residual < 0.05
     assert willmore_energy(x) == pytest.approx(4 * np.pi, rel=5e-3)
     assert x.total_area == pytest.approx(m.total_area, rel=1e-12)
 
@@ -31,9 +34,9 @@ def test_first_dirac_immersion_of_sphere_is_round():
 def test_dirac_immersion_is_rigid_motion_covariant():
     m = lumpy_sphere()
     moved = m.with_vertices(3.0 * m.vertices @ R.T + [1.0, 2.0, -1.0])
-    a, b = dirac_immersion(m), dirac_immersion(moved)
-    assert align(a, b)[1] < 1e-6
-    assert align(a, m)[1] > 1e-3
+    a, b = dirac_immersion(m).mesh, dirac_immersion(moved).mesh
+    assert align(a, b).error < 1e-6
+    assert align(a, m).error > 1e-3
 
 
 def test_folded_plane_immersions_agree():
@@ -50,7 +53,7 @@ def test_folded_plane_immersions_agree():
         V, residual = integrate_edges(m, spin_edge_vectors(m, phi))
         assert residual < 1e-12
         positions.append(V)
-    assert align(*positions)[1] < 1e-6
+    assert align(*positions).error < 1e-6
 
 
 @pytest.mark.filterwarnings("ignore:the vertex-averaged problem")
@@ -59,9 +62,10 @@ def test_folded_plane_immersions_agree_with_covariant_averaging():
     of the authors' code: the immersions of the flat and folded grids agree
     (to 1e-15 measured), although they do not close up (residual ~0.2)."""
     flat, folded = shapes.folded_plane(n=9, folds=0), shapes.folded_plane(n=9, folds=2)
-    a, b = (dirac_immersion(m, averaging="covariant") for m in (flat, folded))
-    assert align(a, b)[1] < 1e-6
-    assert align(a, flat)[1] > 0.01
+    a, b = (dirac_immersion(m, method="vertex", averaging="covariant").mesh
+            for m in (flat, folded))
+    assert align(a, b).error < 1e-6
+    assert align(a, flat).error > 0.01
 
 
 def test_dirac_immersion_k():
@@ -70,7 +74,8 @@ def test_dirac_immersion_k():
     positive = np.flatnonzero(s.values > 0)
     assert positive.size >= 2
     second = dirac_immersion(m, 2)
-    assert align(second, dirac_immersion(m, 1))[1] > 0.01
+    assert second.eigenvalue == pytest.approx(s.values[positive[1]], rel=1e-10)
+    assert align(second.mesh, dirac_immersion(m, 1).mesh).error > 0.01
     with pytest.raises(ValueError, match="k must be"):
         dirac_immersion(m, 0)
 
@@ -117,9 +122,9 @@ def test_dirac_reconstruction_improves_with_k():
     """1.9 % -> 0.4 % (RMS / diagonal) from k = 1 to 80 on the lumpy sphere,
     with a quasi-conformal error below that of the Laplace reconstruction."""
     m = lumpy_sphere()
-    errors = [align(spectral_reconstruction(m, k), m)[1] for k in (1, 8, 80)]
+    errors = [align(spectral_reconstruction(m, k).mesh, m).error for k in (1, 8, 80)]
     assert errors[0] > errors[1] > errors[2]
     assert errors[2] < 0.006
-    dirac = mean_quasi_conformal_error(m, spectral_reconstruction(m, 32))
+    dirac = mean_quasi_conformal_error(m, spectral_reconstruction(m, 32).mesh)
     laplace = mean_quasi_conformal_error(m, laplace_reconstruction(m, 32))
     assert dirac < laplace

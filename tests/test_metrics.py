@@ -101,3 +101,41 @@ def test_weighted_correlation_weights_are_multiplicities():
         weighted_correlation(x, y[:-1])
     with pytest.raises(ValueError, match="finite"):
         weighted_correlation(np.r_[x[:-1], np.nan], y)
+
+
+def _plane_coordinates(points, normal):
+    """Corner coordinates in an orthonormal basis of the plane orthogonal to
+    normal (from an SVD: another basis than the library's)."""
+    x = points - points.mean(axis=0)
+    x = x - np.outer(x @ normal, normal)
+    basis = np.linalg.svd(x, full_matrices=False)[2][:2]
+    return x @ basis.T
+
+
+def test_quasi_conformal_error_of_non_planar_quads_uses_the_face_plane():
+    """For non-planar polygons the corners are projected to the plane of the
+    face's vector area before the least-squares fit: compared with an
+    independent projection and basis, on twisted quads under a shear."""
+    x, y = np.meshgrid(np.linspace(0, 1, 4), np.linspace(0, 1, 4))
+    z = 0.4 * (x - 0.5) * (y - 0.5) + 0.1 * x ** 2                  # a saddle: twisted quads
+    V = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    F = [[4 * j + i, 4 * j + i + 1, 4 * j + i + 5, 4 * j + i + 4] for j in range(3) for i in range(3)]
+    a = Mesh(V, F)
+    assert a.net_violation > 1e-3                                   # genuinely non-planar
+    b = a.with_vertices(V @ np.array([[1.5, 0.2, 0.0], [0.0, 0.8, 0.3], [0.1, 0.0, 1.0]]))
+    expected = []
+    for f, na, nb in zip(a.faces, a.face_normals, b.face_normals):
+        p, q = _plane_coordinates(a.vertices[f], na), _plane_coordinates(b.vertices[f], nb)
+        J = np.linalg.lstsq(p, q, rcond=None)[0].T
+        s = np.linalg.svd(J, compute_uv=False)
+        expected.append(s[0] / s[1])
+    got = quasi_conformal_error(a, b)
+    assert np.ptp(got) > 1e-3
+    assert np.allclose(got, expected, rtol=1e-10)
+
+
+def test_align_returns_named_fields():
+    m = lumpy_sphere()
+    result = align(2.0 * m.vertices + 1.0, m)
+    vertices, error = result                                        # a named pair
+    assert result.error == error < 1e-14 and np.allclose(result.vertices, m.vertices)

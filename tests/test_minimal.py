@@ -21,11 +21,11 @@ def test_associated_family_of_catenoid():
     in the edge lengths (|e~|^2 = |e|^2 + 4 H_ij^2 sin^2 2 lambda)."""
     cat, hel = shapes.catenoid_patch(), shapes.helicoid_patch()
     angles = [0.0, -np.pi / 8, -np.pi / 4, np.pi / 3, np.pi / 2]
-    family = minimal_family(cat, angles)
-    assert align(family[0], cat)[1] < 1e-12
-    assert align(family[2], hel)[1] < 2e-4
-    assert align(family[4].vertices, -cat.vertices)[1] < 1e-12
-    assert align(family[1], hel)[1] > 0.1
+    family = [member.mesh for member in minimal_family(cat, angles)]
+    assert align(family[0], cat).error < 1e-12
+    assert align(family[2], hel).error < 2e-4
+    assert align(family[4].vertices, -cat.vertices).error < 1e-12
+    assert align(family[1], hel).error > 0.1
     reference = relative_mean_curvature(cat, cat.vertices)
     for member in family:
         assert relative_mean_curvature(cat, member.vertices) < 1.5 * reference
@@ -39,7 +39,7 @@ def test_associated_family_with_given_phi():
     phi = np.tile([0.6, 0.0, 0.8, 0.0], (m.n_faces, 1))
     out = minimal_family(m, 0.0, phi=phi)
     assert len(out) == 1
-    assert np.allclose(out[0].vertices, spin_transform(m, phi, "extrinsic").vertices,
+    assert np.allclose(out[0].mesh.vertices, spin_transform(m, phi, operator="extrinsic").mesh.vertices,
                        atol=1e-12)
     with pytest.raises(ValueError, match="finite"):
         minimal_family(m, [np.inf])

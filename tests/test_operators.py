@@ -10,22 +10,10 @@ from dirac import curvature as C
 from dirac import load_mesh, shapes
 from dirac import operators as O
 from dirac import quaternion as Q
+from helpers import euler_rotation
 
 OPS = [O.intrinsic_dirac, O.extrinsic_dirac]
 OP_IDS = ["intrinsic", "extrinsic"]
-
-
-def rotation_matrix(angles):
-    """Rotation matrix from three Euler angles (z, y, z)."""
-    a, b, c = angles
-
-    def rz(t):
-        return np.array([[np.cos(t), -np.sin(t), 0], [np.sin(t), np.cos(t), 0], [0, 0, 1]])
-
-    def ry(t):
-        return np.array([[np.cos(t), 0, np.sin(t)], [0, 1, 0], [-np.sin(t), 0, np.cos(t)]])
-
-    return rz(a) @ ry(b) @ rz(c)
 
 
 def blocks(D):
@@ -86,8 +74,8 @@ def test_real_form_symmetric_complex_form_hermitian(meshes, name, op):
 def test_real_and_complex_forms_act_alike(meshes, name, op):
     mesh = meshes[name]
     phi = np.random.default_rng(0).standard_normal((mesh.n_faces, 4))
-    real = (op(mesh, "real") @ phi.ravel()).reshape(-1, 4)
-    cplx = Q.from_complex(op(mesh, "complex") @ Q.to_complex(phi))
+    real = (op(mesh, form="real") @ phi.ravel()).reshape(-1, 4)
+    cplx = Q.from_complex(op(mesh, form="complex") @ Q.to_complex(phi))
     assert np.allclose(real, cplx, atol=1e-12)
 
 
@@ -110,8 +98,8 @@ def test_blocks_are_left_multiplications(meshes, name, op):
 def test_real_and_complex_spectra_agree():
     mesh = shapes.icosphere(1)
     for op in OPS:
-        lam_r = np.linalg.eigvalsh(op(mesh, "real").toarray())
-        lam_c = np.linalg.eigvalsh(op(mesh, "complex").toarray())
+        lam_r = np.linalg.eigvalsh(op(mesh, form="real").toarray())
+        lam_c = np.linalg.eigvalsh(op(mesh, form="complex").toarray())
         n = mesh.n_faces
         assert np.allclose(lam_r.reshape(n, 4), lam_r[::4, None], atol=1e-10)
         assert np.allclose(lam_c.reshape(n, 2), lam_c[::2, None], atol=1e-10)
@@ -244,7 +232,7 @@ def test_intrinsic_spectrum_invariant_under_folding():
 @pytest.mark.parametrize("op", OPS, ids=OP_IDS)
 def test_spectrum_invariant_under_rigid_motion(op):
     mesh = shapes.noisy_sphere(1, 0.15, seed=4)
-    R = rotation_matrix([0.3, 1.1, -2.0])
+    R = euler_rotation("ZYZ", [0.3, 1.1, -2.0])
     moved = mesh.with_vertices(mesh.vertices @ R.T + [2.0, -1.0, 0.5])
     lam0 = np.linalg.eigvalsh(op(mesh).toarray())
     lam1 = np.linalg.eigvalsh(op(moved).toarray())
@@ -275,17 +263,17 @@ def test_mass_matrix():
     assert M.shape == (4 * mesh.n_faces,) * 2
     assert np.allclose(M.diagonal(), np.repeat(mesh.face_areas, 4))
     assert np.isclose(M.sum(), 4 * mesh.total_area)
-    assert np.allclose(O.mass_matrix(mesh, "complex").diagonal(),
+    assert np.allclose(O.mass_matrix(mesh, form="complex").diagonal(),
                        np.repeat(mesh.face_areas, 2))
     with pytest.raises(ValueError, match="form"):
-        O.mass_matrix(mesh, "quaternion")
+        O.mass_matrix(mesh, form="quaternion")
 
 
 @pytest.mark.parametrize("covariant", [False, True])
 def test_averaging_matrix_shapes_and_rows(covariant):
     mesh = shapes.uv_sphere(4, 6, quads=True)
     A = O.averaging_matrix(mesh, covariant=covariant)
-    Ac = O.averaging_matrix(mesh, "complex", covariant=covariant)
+    Ac = O.averaging_matrix(mesh, form="complex", covariant=covariant)
     assert A.shape == (4 * mesh.n_faces, 4 * mesh.n_vertices)
     assert Ac.shape == (2 * mesh.n_faces, 2 * mesh.n_vertices)
     phi = np.random.default_rng(1).standard_normal((mesh.n_vertices, 4))
@@ -322,7 +310,7 @@ def test_polygon_mesh_operators(meshes):
     n = mesh.n_faces
     for op in OPS:
         assert op(mesh).shape == (4 * n, 4 * n)
-        assert op(mesh, "complex").shape == (2 * n, 2 * n)
+        assert op(mesh, form="complex").shape == (2 * n, 2 * n)
     assert O.averaging_matrix(mesh).shape == (4 * n, 4 * mesh.n_vertices)
 
 
@@ -339,9 +327,9 @@ def test_large_mesh_assembles():
 def test_dirac_operator_dispatch():
     mesh = shapes.icosphere(0)
     assert abs(O.dirac_operator(mesh) - O.intrinsic_dirac(mesh)).max() == 0
-    assert abs(O.dirac_operator(mesh, "extrinsic", "complex")
-               - O.extrinsic_dirac(mesh, "complex")).max() == 0
-    assert O.dirac_operator(mesh, lambda m, form: O.mass_matrix(m, form)).shape == (80, 80)
+    assert abs(O.dirac_operator(mesh, "extrinsic", form="complex")
+               - O.extrinsic_dirac(mesh, form="complex")).max() == 0
+    assert O.dirac_operator(mesh, lambda m, form: O.mass_matrix(m, form=form)).shape == (80, 80)
     with pytest.raises(ValueError, match="unknown operator"):
         O.dirac_operator(mesh, "laplace")
     with pytest.raises(ValueError, match="form"):
@@ -357,14 +345,14 @@ def test_dirac_operator_dispatch():
        scale=st.floats(0.1, 10.0))
 def test_random_spheres_under_similarities(n, seed, angles, shift, scale):
     mesh = shapes.random_sphere(n, seed)
-    moved = mesh.with_vertices(scale * mesh.vertices @ rotation_matrix(angles).T
+    moved = mesh.with_vertices(scale * mesh.vertices @ euler_rotation("ZYZ", angles).T
                                + np.array(shift))
     for m in (mesh, moved):
         assert m.is_closed and m.n_faces == 2 * n - 4 and np.all(m.bending_angles > 0)
         for op in OPS:
             R = op(m)
             assert abs(R - R.T).max() <= 1e-14 * abs(R).max()
-            Cx = op(m, "complex")
+            Cx = op(m, form="complex")
             assert abs(Cx - Cx.conj().T).max() <= 1e-14 * abs(R).max()
         Df = O.extrinsic_dirac(m)
         assert np.max(np.abs(Df @ np.tile([1.0, 0, 0, 0], m.n_faces))) < 1e-12 * abs(Df).max()

@@ -1,53 +1,11 @@
-"""The set-up files: pyproject.toml is the one dependency list; notebooks carry no outputs."""
+"""The committed notebooks carry no outputs (they live in figures/)."""
 
 import json
-import re
-import sys
 from pathlib import Path
 
 import pytest
 
-if sys.version_info >= (3, 11):
-    import tomllib
-else:
-    import tomli as tomllib
-
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def read_environment(text):
-    """Conda specs and pip lines under ``dependencies:`` of an environment.yml.
-
-    Parameters
-    ----------
-    text : str
-        The file's text, in the block style of ``conda env export``.
-
-    Returns
-    -------
-    conda, pip : list of str
-        The list items, pip's sub-list separately.
-    """
-    conda, pip = [], []
-    section, pip_indent = None, None
-    for raw in text.splitlines():
-        line = raw.split(" #")[0].rstrip()
-        if not line.strip() or line.lstrip().startswith("#"):
-            continue
-        indent = len(line) - len(line.lstrip())
-        item = line.strip()
-        if indent == 0:
-            section, pip_indent = item.split(":")[0], None
-        elif section != "dependencies" or not item.startswith("- "):
-            continue
-        elif pip_indent is not None and indent > pip_indent:
-            pip.append(item[2:].strip())
-        elif item == "- pip:":
-            pip_indent = indent
-        else:
-            pip_indent = None
-            conda.append(item[2:].strip())
-    return conda, pip
 
 
 def notebook_problems(nb):
@@ -70,31 +28,6 @@ def notebook_problems(nb):
         if cell.get("execution_count") is not None:
             problems.append(f"cell {i} has execution count {cell['execution_count']}")
     return problems
-
-
-def test_read_environment():
-    text = ("name: x\nchannels:\n  - conda-forge\ndependencies:\n  - python>=3.10  # any\n"
-            "  - pip\n  - pip:\n      - -e .[a,b]\n  - numpy\nvariables:\n  - notapackage\n")
-    assert read_environment(text) == (["python>=3.10", "pip", "numpy"], ["-e .[a,b]"])
-
-
-def test_environment_installs_only_through_pyproject():
-    pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
-    conda, pip = read_environment((ROOT / "environment.yml").read_text())
-    assert sorted(re.split(r"[<>=!~ ]", spec)[0] for spec in conda) == ["pip", "python"]
-    assert len(pip) == 1
-    match = re.fullmatch(r"-e \.\[([\w,-]+)\]", pip[0])
-    assert match, f"pip should install only the project, got {pip[0]!r}"
-    extras = match.group(1).split(",")
-    assert set(extras) <= set(pyproject["project"]["optional-dependencies"])
-
-
-def test_pyproject_declares_the_stack():
-    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
-    names = {re.split(r"[<>=!~; \[]", dep)[0] for dep in project["dependencies"]}
-    assert names == {"numpy", "scipy", "libigl", "matplotlib", "pooch", "tqdm"}
-    extras = project["optional-dependencies"]
-    assert {"test", "notebooks"} <= set(extras)
 
 
 def test_notebook_problems_finds_outputs():

@@ -15,19 +15,19 @@ from helpers import ellipsoid
 # curvature painting and transfer
 def test_paint_zero_extrinsic_is_identity():
     m = ellipsoid(2)
-    assert align(paint_curvature(m, np.zeros(m.n_faces), "extrinsic"), m)[1] < 1e-10
+    assert align(paint_curvature(m, np.zeros(m.n_faces), operator="extrinsic").mesh, m).error < 1e-10
 
 
 def test_paint_own_curvature_intrinsic_is_nearly_identity():
     """rho = H: the sphere solves D phi = H phi up to discretisation."""
     m = shapes.icosphere(3)
-    assert align(paint_curvature(m, mean_curvature(m)), m)[1] < 1e-4
+    assert align(paint_curvature(m, mean_curvature(m)).mesh, m).error < 1e-4
 
 
 @pytest.mark.parametrize("operator", ["intrinsic", "extrinsic"])
 def test_transfer_to_itself(operator):
     m = ellipsoid(2)
-    assert align(transfer_curvature(m, m, operator), m)[1] < 1e-3
+    assert align(transfer_curvature(m, m, operator=operator).mesh, m).error < 1e-3
 
 
 def test_transfer_needs_same_faces():
@@ -49,12 +49,12 @@ def test_spot_transfer():
     extrinsic transfer (steps of 0.3) improves at every step and is below
     3 % after 10 steps (1.6 %; 1.0 % at its best, after about 20)."""
     spot, sphere = load_mesh("spot"), load_mesh("spot_sphere")
-    start = align(sphere, spot)[1]
+    start = align(sphere, spot).error
     assert start == pytest.approx(0.1055, abs=1e-3)
     for operator in ("intrinsic", "extrinsic"):
-        assert align(transfer_curvature(sphere, spot, operator), spot)[1] < 0.08
-    meshes = transfer_curvature_iterative(sphere, spot, 10, 0.3, progress=False)
-    errors = [align(x, spot)[1] for x in meshes]
+        assert align(transfer_curvature(sphere, spot, operator=operator).mesh, spot).error < 0.08
+    meshes = transfer_curvature_iterative(sphere, spot, 10, step=0.3, progress=False)
+    errors = [align(x, spot).error for x in meshes]
     assert len(meshes) == 11 and meshes[0] is sphere
     assert np.all(np.diff(errors) < 0)
     assert errors[-1] < 0.03

@@ -33,6 +33,7 @@ from hypothesis import strategies as st
 import dirac
 from dirac import shapes
 from dirac import repair
+from helpers import euler_rotation
 
 
 def signed_volume(V, F):
@@ -43,14 +44,6 @@ def signed_volume(V, F):
 def ico(level=1):
     m = shapes.icosphere(level)
     return np.array(m.vertices), np.array(m.faces)
-
-
-def rotation(angles):
-    a, b, c = angles
-    rx = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
-    ry = np.array([[np.cos(b), 0, np.sin(b)], [0, 1, 0], [-np.sin(b), 0, np.cos(b)]])
-    rz = np.array([[np.cos(c), -np.sin(c), 0], [np.sin(c), np.cos(c), 0], [0, 0, 1]])
-    return rz @ ry @ rx
 
 
 # ----------------------------------------------------------------------
@@ -223,7 +216,7 @@ def woody():
 @pytest.mark.parametrize("operator", ["intrinsic", "extrinsic"])
 def test_open_mesh_face_spectrum(woody, operator):
     assert not woody.is_closed
-    s = dirac.spectrum(woody, 4, operator, method="face")
+    s = dirac.spectrum(woody, 4, operator=operator, method="face")
     assert np.all(np.isfinite(s.values)) and np.all(np.isfinite(s.phi))
     if operator == "intrinsic":
         assert np.allclose(np.sort(s.values), -np.sort(s.values)[::-1], rtol=1e-6)
@@ -237,15 +230,16 @@ def test_open_mesh_spin_transformation(woody):
     non-smooth kernel vector of the face problem, which degenerates faces.)"""
     c, L = woody.face_centroids, np.sqrt(woody.total_area)
     rho = np.exp(-np.sum((c - c.mean(0)) ** 2, axis=1) / (0.05 * L ** 2)) / L * woody.face_areas
-    sol = dirac.solve_spin(woody, rho, "extrinsic", method="face")
+    sol = dirac.solve_spin(woody, rho, operator="extrinsic", method="face")
     assert sol.sigma < 1e-6          # dimensionless: D phi = rho phi holds
-    out, residual = dirac.spin_transform(woody, sol.phi, "extrinsic", return_residual=True)
+    result = dirac.spin_transform(woody, sol.phi, operator="extrinsic")
+    out, residual = result.mesh, result.closing_residual
     assert residual < 1e-5 and out.n_boundary_loops == 1
     assert np.all(np.isfinite(out.vertices)) and out.n_faces == woody.n_faces
     # a constant unit quaternion rotates woody, boundary edges and all
     q = np.tile([np.cos(0.4), np.sin(0.4), 0.0, 0.0], (woody.n_faces, 1))
-    turned, residual = dirac.spin_transform(woody, q, "extrinsic", return_residual=True)
-    assert residual < 1e-10 and dirac.align(turned, woody)[1] < 1e-10
+    turned = dirac.spin_transform(woody, q, operator="extrinsic")
+    assert turned.closing_residual < 1e-10 and dirac.align(turned.mesh, woody).error < 1e-10
 
 
 # ----------------------------------------------------------------------
@@ -257,13 +251,13 @@ def test_spin_functions_check_rho_and_operator():
     with pytest.raises(ValueError, match="one value per face"):
         dirac.paint_curvature(m, np.ones(m.n_faces + 1))
     with pytest.raises(ValueError, match="non-finite"):
-        dirac.paint_curvature(m, np.full(m.n_faces, np.inf), "extrinsic")
+        dirac.paint_curvature(m, np.full(m.n_faces, np.inf), operator="extrinsic")
     with pytest.raises(ValueError, match="operator"):
-        dirac.paint_curvature(m, np.zeros(m.n_faces), "laplace")
+        dirac.paint_curvature(m, np.zeros(m.n_faces), operator="laplace")
     with pytest.raises(ValueError, match="unknown operator"):
-        dirac.solve_spin(m, None, "laplace")
+        dirac.solve_spin(m, None, operator="laplace")
     with pytest.raises(ValueError, match="operator"):
-        dirac.transfer_curvature(m, m, "laplace")
+        dirac.transfer_curvature(m, m, operator="laplace")
     with pytest.raises(ValueError, match="method"):
         dirac.paint_curvature(m, np.zeros(m.n_faces), method="edge")
 
@@ -278,7 +272,7 @@ def test_spectrum_on_a_mesh_from_load_mesh_of_a_bad_file(tmp_path):
 
 def test_extrinsic_face_spectrum_of_a_small_mesh_has_k_values():
     # dense path: the kernel (lambda = 0) and the next eigenvalue
-    s = dirac.spectrum(shapes.random_sphere(8, 0), 2, "extrinsic", method="face")
+    s = dirac.spectrum(shapes.random_sphere(8, 0), 2, operator="extrinsic", method="face")
     assert s.values.shape == (2,)
 
 
@@ -324,14 +318,14 @@ def _corrupt(V, F, kind, rng):
        kind=st.sampled_from(CORRUPTIONS))
 def test_random_meshes_only_raise_documented_errors(n, seed, angles, shift, kind):
     mesh = shapes.random_sphere(n, seed)
-    R = rotation(angles)
+    R = euler_rotation("xyz", angles)
     moved = mesh.with_vertices(mesh.vertices @ R.T + np.array(shift))
     # rigid motions: W and both spectra unchanged
     assert abs(dirac.willmore_energy(moved) / dirac.willmore_energy(mesh) - 1) < 1e-9
     for operator, method in (("intrinsic", "face"), ("intrinsic", "vertex"),
                              ("extrinsic", "vertex")):
-        a = dirac.spectrum(mesh, 2, operator, method=method).values
-        b = dirac.spectrum(moved, 2, operator, method=method).values
+        a = dirac.spectrum(mesh, 2, operator=operator, method=method).values
+        b = dirac.spectrum(moved, 2, operator=operator, method=method).values
         assert a.shape == b.shape == (2,)
         assert np.allclose(a, b, rtol=1e-7, atol=1e-9)
     # corruptions: Mesh raises ValueError/TypeError or accepts; repair either

@@ -371,7 +371,7 @@ def test_random_sphere_min_spacing_matches_sequential_dart_throwing():
     for k, p in enumerate(P):
         if all(np.linalg.norm(p - P[q]) > r for q in kept):
             kept.append(k)
-    np.testing.assert_array_equal(shapes._poisson_disk(P, r), kept)
+    np.testing.assert_array_equal(shapes.poisson_disk(P, r), kept)
 
 
 def test_random_sphere_min_spacing_validation():

@@ -1,5 +1,7 @@
 """The paper's eigenproblems (Sec. 4.3): known spectra, symmetries, invariances."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -117,14 +119,25 @@ def test_vertex_problem_on_open_mesh_is_ill_posed():
     # vanish on it) and the remaining eigenvalues see the fold
     flat = shapes.folded_plane(9, folds=0)
     folded = shapes.folded_plane(9)
-    B = (dirac.intrinsic_dirac(flat, "complex") @ dirac.averaging_matrix(flat, "complex"))
+    B = (dirac.intrinsic_dirac(flat, form="complex") @ dirac.averaging_matrix(flat, form="complex"))
     sv = np.linalg.svd(B.toarray(), compute_uv=False)
     assert np.sum(sv < 1e-10 * sv.max()) >= 2
-    with pytest.warns(dirac.IllPosedWarning, match="method='face'"):
-        a = dirac.spectrum(flat, 4)
+    with pytest.warns(dirac.IllPosedWarning, match="method='face'") as caught:
+        a = dirac.spectrum(flat, 4, method="vertex")
+    assert caught[0].filename == __file__           # points at the caller's line
     with pytest.warns(dirac.IllPosedWarning):
-        b = dirac.spectrum(folded, 4)
+        b = dirac.spectrum(folded, 4, method="vertex")
     assert np.abs(a.values - b.values).max() > 1e-2
+    # asked for on purpose: no warning, the same numbers; or an error
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        again = dirac.spectrum(flat, 4, method="vertex", ill_posed="ignore")
+    assert np.array_equal(again.values, a.values)
+    with pytest.raises(ValueError, match="ill-posed"):
+        dirac.spectrum(flat, 4, method="vertex", ill_posed="raise")
+    # "auto" (the default) takes the face problem on open meshes
+    assert dirac.spectrum(flat, 4).method == "face"
+    assert dirac.spectrum(shapes.icosphere(2), 4).method == "vertex"
 
 
 def test_eigenvectors_are_normalised_and_canonical(ico4_spectrum, ico4):
@@ -223,7 +236,7 @@ def test_vertex_domain_operator_takes_the_place_of_D_A():
     mesh = shapes.icosphere(3)
 
     def composed(m, form="real"):
-        return dirac.intrinsic_dirac(m, form) @ dirac.averaging_matrix(m, form)
+        return dirac.intrinsic_dirac(m, form=form) @ dirac.averaging_matrix(m, form=form)
     composed.domain = "vertex"
     a = dirac.spectrum(mesh, 6)
     b = dirac.spectrum(mesh, 6, operator=composed)
@@ -243,3 +256,89 @@ def test_small_face_eigenvalues_are_accurate():
     for lam, phi in zip(s.values, s.phi):
         x = phi.ravel()
         assert np.linalg.norm(D @ x - lam * (M @ x)) <= 3e-4 * abs(lam) * np.linalg.norm(M @ x)
+
+
+def test_canonicalize_falls_back_to_the_largest_face_where_the_sum_vanishes():
+    """On a closed mesh phi_i = c n_i has sum_i A_i phi_i = 0 (the vector
+    areas of a closed surface sum to zero): the face of largest |phi_i| then
+    fixes the right factor, made a positive real, whatever phi -> phi q."""
+    mesh = shapes.icosphere(2)                                 # centrally symmetric
+    c = mesh.face_centroids
+    antipode = int(np.argmin(np.linalg.norm(c + c[17], axis=1)))
+    assert antipode > 17 and np.allclose(c[antipode], -c[17])
+    size = np.ones(mesh.n_faces)
+    size[[17, antipode]] = 1.5               # the largest pair; the lower index wins
+    phi = Q.from_vector(mesh.face_normals * size[:, None])
+    assert np.linalg.norm(np.einsum("i,ic->c", mesh.face_areas, phi)) < 1e-12
+    rng = np.random.default_rng(3)
+    q = rng.standard_normal(4)
+    q /= np.linalg.norm(q)
+    for given in (phi, Q.mul(phi, q), -phi):
+        out = dirac.canonicalize(given, mesh.face_areas)
+        assert np.all(np.isfinite(out))
+        assert out[17, 0] == pytest.approx(1.5) and np.allclose(out[17, 1:], 0, atol=1e-12)
+        assert np.allclose(out, dirac.canonicalize(phi, mesh.face_areas), atol=1e-12)
+
+
+# ----------------------------------------------------------------------
+# Spectrum and DiracProblem
+def test_spectrum_repr_select_and_eigenspaces(ico4_spectrum):
+    s = ico4_spectrum
+    text = repr(s)
+    assert text.startswith("Spectrum(12 eigenpairs of the intrinsic operator, method vertex")
+    assert len(text) < 300 and "\n" not in text
+    positive = s.select(s.values > 0)
+    assert np.array_equal(positive.values, s.values[s.values > 0])
+    assert positive.phi.shape == (6, s.phi.shape[1], 4) and positive.vertex_phi.shape[0] == 6
+    assert np.array_equal(s.select(slice(0, 3)).phi, s.phi[:3])
+    assert np.array_equal(s.select([0, 5]).values, s.values[[0, 5]])
+    assert len(s) == 12
+    # the unit sphere: multiplicities 3, 2, 1, 1, 2, 3 of -3 .. 3
+    assert [len(g) for g in s.eigenspaces(1e-3)] == [3, 2, 1, 1, 2, 3]
+    assert [len(g) for g in dirac.eigenspaces([0.0, 1.0, 1.0 + 1e-9, 2.0])] == [1, 2, 1]
+    with pytest.raises(ValueError, match="1-d"):
+        s.select(np.ones((2, 2), dtype=bool))
+
+
+def test_dirac_problem_reuses_its_factorisation_with_identical_results():
+    mesh = shapes.noisy_sphere(3, 0.1, seed=4)           # sparse path, no symmetry
+    problem = dirac.DiracProblem(mesh, averaging="covariant")
+    assert "intrinsic operator, method vertex, covariant averaging" in repr(problem)
+    a = problem.spectrum(6)
+    factor = problem._cache._factor[1]
+    b = problem.spectrum(6)
+    assert problem._cache._factor[1] is factor                 # factorised once
+    assert np.array_equal(a.values, b.values) and np.array_equal(a.phi, b.phi)
+    one_off = dirac.spectrum(mesh, 6, averaging="covariant")
+    assert np.array_equal(a.values, one_off.values) and np.array_equal(a.phi, one_off.phi)
+    # several rho: the matrices share one sparsity pattern, hence one ordering
+    # (exact cancellations of symmetric meshes can prune entries and cost a
+    # second one), and give the one-off solves' results
+    rho = [0.9 * mesh.face_areas, 1.1 * mesh.face_areas]
+    solutions = [problem.solve_spin(r) for r in rho]
+    assert len(problem._cache._orderings) == 1
+    for r, sol in zip(rho, solutions):
+        again = dirac.solve_spin(mesh, r, averaging="covariant")
+        assert sol.sigma == again.sigma and np.array_equal(sol.phi, again.phi)
+
+
+def test_paint_reports_its_solution():
+    mesh = shapes.icosphere(2)
+    rho = dirac.integrate_density(mesh, 1.0 + 0.3 * mesh.face_centroids[:, 1])
+    problem = dirac.DiracProblem(mesh)
+    painted = problem.paint(rho)
+    solution = problem.solve_spin(rho)
+    assert painted.solution.sigma == solution.sigma
+    assert np.array_equal(painted.phi, solution.phi)
+    assert np.array_equal(painted.mesh.vertices,
+                          dirac.spin_transform(mesh, solution.phi).mesh.vertices)
+    assert painted.closing_residual < 0.05
+    with pytest.raises(ValueError, match="operator must be one of"):
+        dirac.DiracProblem(mesh, operator=dirac.intrinsic_dirac).paint(rho)
+
+
+def test_convergence_error_carries_the_converged_part():
+    err = dirac.ConvergenceError("no luck", values=[1.0, 2.0], vectors=np.ones((2, 3, 4)))
+    assert str(err) == "no luck" and np.array_equal(err.values, [1.0, 2.0])
+    assert err.vectors.shape == (2, 3, 4)
+    assert dirac.ConvergenceError("none").values.size == 0

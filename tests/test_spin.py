@@ -46,7 +46,7 @@ def test_exact_solution_closes_with_predicted_curvature(operator):
     mean curvature (rho + H)|phi|^2 resp. rho |phi|^2."""
     m = ellipsoid(1)
     phi, rho = exact_face_solution(m, operator)
-    V, residual = integrate_edges(m, spin_edge_vectors(m, phi, operator))
+    V, residual = integrate_edges(m, spin_edge_vectors(m, phi, operator=operator))
     assert residual < 1e-12
     normals = Q.vector_part(Q.mul(Q.mul(Q.inverse(phi), Q.from_vector(m.face_normals)), phi))
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
@@ -60,7 +60,7 @@ def test_inexact_solution_does_not_close():
     """The residual is a real measure: a random phi leaves the faces open."""
     m = ellipsoid(1)
     phi = np.random.default_rng(0).normal(size=(m.n_faces, 4))
-    assert spin_transform(m, phi, return_residual=True)[1] > 0.1
+    assert spin_transform(m, phi).closing_residual > 0.1
 
 
 def test_boundary_faces_close_for_exact_solutions():
@@ -78,8 +78,10 @@ def test_boundary_faces_close_for_exact_solutions():
 def test_identity_extrinsic_returns_input(mesh):
     """phi = 1: E~ = E (Eq. 15), so the shape is the input, centred and
     with its area."""
-    out, residual = spin_transform(mesh, identity(mesh), "extrinsic", return_residual=True)
-    assert residual < 1e-12
+    result = spin_transform(mesh, identity(mesh), operator="extrinsic")
+    out = result.mesh
+    assert result.closing_residual < 1e-12
+    assert np.array_equal(result.phi, identity(mesh))
     V = mesh.vertices - mesh.vertices.mean(axis=0)
     assert np.allclose(out.vertices, V, rtol=0, atol=1e-10)
     assert np.array_equal(out.corners, mesh.corners)
@@ -89,7 +91,7 @@ def test_constant_unit_quaternion_is_a_rotation():
     m = ellipsoid(2)
     q = np.array([1.0, 2.0, -0.5, 0.7])
     q /= np.linalg.norm(q)
-    out = spin_transform(m, np.tile(q, (m.n_faces, 1)), "extrinsic")
+    out = spin_transform(m, np.tile(q, (m.n_faces, 1)), operator="extrinsic").mesh
     V = m.vertices - m.vertices.mean(axis=0)
     rotated = Q.vector_part(Q.mul(Q.mul(Q.conj(q), Q.from_vector(V)), q))
     assert np.allclose(out.vertices, rotated, rtol=0, atol=1e-10)
@@ -98,7 +100,7 @@ def test_constant_unit_quaternion_is_a_rotation():
 def test_scale_of_phi_does_not_matter():
     m = ellipsoid(1)
     phi, _ = exact_face_solution(m, "intrinsic")
-    a, b = spin_transform(m, phi), spin_transform(m, 3.0 * phi)
+    a, b = spin_transform(m, phi).mesh, spin_transform(m, 3.0 * phi).mesh
     assert np.allclose(a.vertices, b.vertices, rtol=0, atol=1e-12)
     assert a.total_area == pytest.approx(m.total_area, rel=1e-12)
     assert np.allclose(a.vertices.mean(axis=0), 0, atol=1e-14)
@@ -143,7 +145,7 @@ def test_integrate_edges_weighted_normal_equations():
     rng = np.random.default_rng(2)
     t = m.vertices[e[:, 1]] - m.vertices[e[:, 0]] + 0.01 * rng.normal(size=(e.shape[0], 3))
     w = rng.uniform(0.5, 2.0, e.shape[0])
-    V, _ = integrate_edges(m, t, w)
+    V, _ = integrate_edges(m, t, weights=w)
     r = w[:, None] * (V[e[:, 1]] - V[e[:, 0]] - t)
     grad = np.zeros_like(V)
     np.add.at(grad, e[:, 1], r)
@@ -174,7 +176,7 @@ def test_validation():
     with pytest.raises(ValueError, match=r"\(120, 3\)"):
         integrate_edges(m, np.zeros((119, 3)))
     with pytest.raises(ValueError, match=r"weights.*\(120,\)"):
-        integrate_edges(m, np.zeros((120, 3)), np.ones(119))
+        integrate_edges(m, np.zeros((120, 3)), weights=np.ones(119))
 
 
 def test_degenerate_result_is_reported():

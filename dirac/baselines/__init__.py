@@ -17,16 +17,19 @@ discretisation is implemented and how its units map to this package's.
 :func:`laplace_spectrum`            cotangent Laplace-Beltrami (libigl)
                                     (Figs. 5, 12, 16)
 :func:`laplace_reconstruction`      ... its low-pass filter (Fig. 16)
+:func:`cotan_laplacian`,            ... its matrices (libigl)
+:func:`vertex_mass`
 ==================================  ==========================================
 """
 
-from .cps11 import (baseline_spectrum, cps11_dirac, cps11_intrinsic, cps11_rho,
-                    cps11_spin_transform)
-from .cps13 import conformal_willmore_flow, cps13_project
-from .laplace import laplace_reconstruction, laplace_spectrum
+from .cps11 import (CPS11Transformation, baseline_spectrum, cps11_dirac, cps11_intrinsic,
+                    cps11_rho, cps11_spin_transform)
+from .cps13 import WillmoreFlow, conformal_willmore_flow, cps13_project
+from .laplace import cotan_laplacian, laplace_reconstruction, laplace_spectrum, vertex_mass
 from .ljc17 import ljc17_signature, relative_dirac, relative_dirac_spectrum
 
 __all__ = ["cps11_dirac", "cps11_intrinsic", "cps11_rho", "cps11_spin_transform",
+           "CPS11Transformation", "WillmoreFlow",
            "baseline_spectrum", "relative_dirac", "relative_dirac_spectrum",
            "ljc17_signature", "conformal_willmore_flow", "cps13_project",
-           "laplace_spectrum", "laplace_reconstruction"]
+           "laplace_spectrum", "laplace_reconstruction", "cotan_laplacian", "vertex_mass"]

@@ -1,29 +1,8 @@
-"""Helpers shared by the baselines: libigl primitives, normalisation."""
+"""Helpers shared by the baselines: opposite edges, normalisation."""
 
-import igl
 import numpy as np
 
 from ..mesh import Mesh
-
-_MASS_TYPES = {"voronoi": igl.MASSMATRIX_TYPE_VORONOI,
-               "barycentric": igl.MASSMATRIX_TYPE_BARYCENTRIC}
-
-
-def cotan_laplacian(mesh):
-    """(n, n) positive semi-definite cotangent Laplacian ``-igl.cotmatrix``
-    (off-diagonal entries -(cot a + cot b)/2), on the fan triangulation."""
-    return (-igl.cotmatrix(mesh.vertices, np.asarray(mesh.triangles, dtype=np.int64))).tocsr()
-
-
-def vertex_mass(mesh, kind="barycentric"):
-    """(n,) diagonal of ``igl.massmatrix`` (units of area)."""
-    try:
-        t = _MASS_TYPES[kind]
-    except (KeyError, TypeError):
-        raise ValueError(f"mass must be one of {sorted(_MASS_TYPES)}, got {kind!r}") from None
-    M = igl.massmatrix(mesh.vertices, np.asarray(mesh.triangles, dtype=np.int64), t)
-    return np.asarray(M.diagonal()).ravel()
-
 
 def corner_opposite_edges(mesh):
     """(C, 3) edge vector opposite each corner of a triangle mesh, counter-

@@ -28,6 +28,8 @@ converts; pass ``density=True`` to give CPS11's pointwise rho instead.
 """
 
 
+from dataclasses import dataclass
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -37,14 +39,42 @@ from ..operators import quaternionic
 from ..eigensolver import eigenpairs
 from ..spectra import canonicalize, spectrum
 from ..spin import integrate_edges
-from ..checks import check_mesh
-from ._common import corner_opposite_edges, cotan_laplacian, normalized_like, vertex_mass
+from ..checks import check_array, check_mesh
+from ..mesh import Mesh
+from ._common import corner_opposite_edges, normalized_like
+from .laplace import cotan_laplacian, vertex_mass
 
-__all__ = ["cps11_dirac", "cps11_intrinsic", "cps11_spin_transform",
+__all__ = ["cps11_dirac", "cps11_intrinsic", "CPS11Transformation", "cps11_spin_transform",
            "cps11_rho", "baseline_spectrum"]
 
 
-def cps11_dirac(mesh, form="real"):
+@dataclass(frozen=True)
+class CPS11Transformation:
+    """The result of :func:`cps11_spin_transform`.
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The new surface: same faces, centred (area-weighted centroid at the
+        origin), with the input's total area.
+    quaternions : (n, 4) float array
+        lambda, one quaternion per vertex, canonicalised, normalised to mean
+        |lambda|^2 = 1.
+    sigma : float
+        The smallest eigenvalue s of CPS11's eigenproblem (0 for an exact
+        solution of the Dirac equation).
+    closing_residual : float
+        Relative residual of the weighted least-squares fit of the new edge
+        vectors (:func:`dirac.integrate_edges`).
+    """
+
+    mesh: Mesh
+    quaternions: np.ndarray
+    sigma: float
+    closing_residual: float
+
+
+def cps11_dirac(mesh, *, form="real"):
     """The discrete Dirac operator of CPS11 (Sec. 5.1), faces <- vertices.
 
     ``(D lambda)_f = -1/(2 A_f) sum_c e_c lambda_c``, e_c the edge opposite
@@ -81,7 +111,7 @@ def _integrated(mesh, potential, form):
                         (mesh.n_faces, mesh.n_vertices), form)
 
 
-def cps11_intrinsic(mesh, form="real"):
+def cps11_intrinsic(mesh, *, form="real"):
     """CPS11's Dirac operator plus H: the "intrinsic" operator of Fig. 17.
 
     Sec. 5.3: "One can apply the formula D = D_f + H on the discretization
@@ -120,7 +150,7 @@ def cps11_intrinsic(mesh, form="real"):
 cps11_intrinsic.domain = "vertex"
 
 
-def cps11_rho(mesh, rho, density=False):
+def cps11_rho(mesh, rho, *, density=False):
     """Integrated per-face curvature change (a length) from user input.
 
     Parameters
@@ -137,12 +167,10 @@ def cps11_rho(mesh, rho, density=False):
     -------
     (m,) float array, ``rho_f`` integrated (``= rho_CPS11_f * A_f``).
     """
-    rho = np.asarray(rho, dtype=float)
-    if rho.ndim != 1 or rho.shape[0] not in (mesh.n_faces, mesh.n_vertices):
+    rho = check_array("rho", rho, (None,), what="one value per face or per vertex")
+    if rho.shape[0] not in (mesh.n_faces, mesh.n_vertices):
         raise ValueError(f"rho must have one value per face ({mesh.n_faces},) or, with "
                          f"density=True, per vertex ({mesh.n_vertices},); got {rho.shape}")
-    if not np.all(np.isfinite(rho)):
-        raise ValueError("rho has non-finite values")
     per_face = rho
     if rho.shape[0] != mesh.n_faces:
         if not density:
@@ -181,7 +209,7 @@ def _transformed_edges(mesh, lam):
     return Q.vector_part(et)
 
 
-def cps11_spin_transform(mesh, rho=None, density=False, return_quaternions=False):
+def cps11_spin_transform(mesh, rho=None, *, density=False):
     """Spin transformation of CPS11: solve for lambda, integrate new positions.
 
     1. lambda (one quaternion per vertex) is the eigenvector of the smallest
@@ -216,29 +244,30 @@ def cps11_spin_transform(mesh, rho=None, density=False, return_quaternions=False
         None means 0: the result is the input up to a similarity.
     density : bool
         Read rho as CPS11's pointwise density (1/length).
-    return_quaternions : bool
-        Also return lambda (n, 4), normalised to mean |lambda|^2 = 1, and s.
 
     Returns
     -------
-    Mesh, or (Mesh, (n, 4) array, float)
+    CPS11Transformation
+        The new mesh, lambda (n, 4) normalised to mean |lambda|^2 = 1, the
+        smallest eigenvalue s and the closing residual of the Poisson
+        problem.
     """
     check_mesh(mesh, triangles_for="cps11_spin_transform")
-    rho = np.zeros(mesh.n_faces) if rho is None else cps11_rho(mesh, rho, density)
+    rho = np.zeros(mesh.n_faces) if rho is None else cps11_rho(mesh, rho, density=density)
     lam, s = _spin_vertex_quaternions(mesh, rho)
     et = _transformed_edges(mesh, lam)
     a, b = mesh.edges.T
     C = cotan_laplacian(mesh)
     w = -np.asarray(C[a, b]).ravel()
-    X, _ = integrate_edges(mesh, et, w)
-    out = normalized_like(X, mesh)
-    return (out, lam, s) if return_quaternions else out
+    X, residual = integrate_edges(mesh, et, weights=w)
+    return CPS11Transformation(mesh=normalized_like(X, mesh), quaternions=lam, sigma=s,
+                               closing_residual=residual)
 
 
-def baseline_spectrum(mesh, k, operator=cps11_intrinsic, rho=None):
+def baseline_spectrum(mesh, k, *, rho=None, operator=cps11_intrinsic):
     """Signed vertex spectrum (Eq. 26) of a face <- vertex Dirac operator.
 
-    The analogue of ``dirac.spectrum(mesh, k, operator, method="vertex")``
+    The analogue of ``dirac.spectrum(mesh, k, operator=..., method="vertex")``
     for operators B that already act on vertex quaternions (``domain ==
     "vertex"``, such as :func:`cps11_intrinsic`): solves
 

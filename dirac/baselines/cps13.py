@@ -23,14 +23,16 @@ product ``<a, b> = sum_f A_f a_f b_f``. The step is carried out by
 ``rho_f A_f``.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 from tqdm.auto import tqdm
 
 from ..curvature import mean_curvature
-from ..checks import check_int, check_mesh, check_number
+from ..checks import check_array, check_int, check_mesh, check_number
 from .cps11 import cps11_spin_transform
 
-__all__ = ["cps13_project", "conformal_willmore_flow"]
+__all__ = ["cps13_project", "WillmoreFlow", "conformal_willmore_flow"]
 
 
 def cps13_project(mesh, rho):
@@ -49,9 +51,8 @@ def cps13_project(mesh, rho):
     -------
     (m,) float array, area-orthogonal to 1 and to the normal components.
     """
-    rho = np.asarray(rho, dtype=float)
-    if rho.shape != (mesh.n_faces,):
-        raise ValueError(f"rho must have shape ({mesh.n_faces},), got {rho.shape}")
+    check_mesh(mesh)
+    rho = check_array("rho", rho, (mesh.n_faces,), what="one value per face")
     w = np.sqrt(mesh.face_areas)
     basis = np.column_stack([np.ones(mesh.n_faces), mesh.face_normals]) * w[:, None]
     U, s, _ = np.linalg.svd(basis, full_matrices=False)
@@ -60,7 +61,25 @@ def cps13_project(mesh, rho):
     return (y - U @ (U.T @ y)) / w
 
 
-def conformal_willmore_flow(mesh, tau=0.5, steps=3, progress=True):
+@dataclass(frozen=True)
+class WillmoreFlow:
+    """The result of :func:`conformal_willmore_flow`.
+
+    Attributes
+    ----------
+    meshes : list of Mesh
+        The input, then one mesh per completed step.
+    stopped : str or None
+        Why the flow stopped before the requested number of steps (the
+        message of the step that produced degenerate geometry), or None if
+        every step completed.
+    """
+
+    meshes: list
+    stopped: str | None
+
+
+def conformal_willmore_flow(mesh, *, tau=0.5, iterations=3, progress=True):
     """Conformal Willmore flow in curvature space (CPS13), explicit steps.
 
     Each step: H_f (pointwise face mean curvature, Eq. 9 / A_f), ``rho =
@@ -76,30 +95,28 @@ def conformal_willmore_flow(mesh, tau=0.5, steps=3, progress=True):
         constraints of :func:`cps13_project` are the right ones).
     tau : float, > 0
         Time step (dimensionless); Fig. 15 uses the big step 1/2.
-    steps : int, >= 1
+    iterations : int, >= 1
+        Number of steps.
     progress : bool
         Show a tqdm progress bar.
 
     Returns
     -------
-    list of Mesh
-        ``steps + 1`` meshes, the input first. If a step produces degenerate
-        geometry (the big-step flow can blow up on hard shapes) the list
-        stops there and a warning is issued.
+    WillmoreFlow
+        The meshes, and the reason the flow stopped early if a step
+        produced degenerate geometry (the big-step flow can blow up on hard
+        shapes).
     """
     check_mesh(mesh, triangles_for="conformal_willmore_flow")
-    steps = check_int("steps", steps)
+    iterations = check_int("iterations", iterations)
     tau = check_number("tau", tau, 0, np.inf, closed=(False, False))
     out = [mesh]
-    for _ in tqdm(range(steps), desc="conformal Willmore flow", disable=not progress):
+    for _ in tqdm(range(iterations), desc="conformal Willmore flow", disable=not progress):
         cur = out[-1]
         H = mean_curvature(cur) / cur.face_areas
         rho = -tau * cps13_project(cur, H)
         try:
-            out.append(cps11_spin_transform(cur, rho * cur.face_areas))
+            out.append(cps11_spin_transform(cur, rho * cur.face_areas).mesh)
         except (ValueError, FloatingPointError) as err:
-            import warnings
-            warnings.warn(f"conformal Willmore flow stopped after {len(out) - 1} steps: "
-                          f"{err}", RuntimeWarning, stacklevel=2)
-            break
-    return out
+            return WillmoreFlow(out, f"step {len(out)} produced degenerate geometry: {err}")
+    return WillmoreFlow(out, None)

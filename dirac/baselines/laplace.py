@@ -6,17 +6,36 @@ M a lumped mass matrix, both from libigl (``igl.cotmatrix``,
 ``igl.massmatrix``).
 """
 
+import igl
 import numpy as np
 import scipy.linalg as sla_dense
 import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from ..checks import check_int, check_mesh
-from ._common import cotan_laplacian, vertex_mass
 
-__all__ = ["laplace_spectrum", "laplace_reconstruction"]
+__all__ = ["cotan_laplacian", "vertex_mass", "laplace_spectrum", "laplace_reconstruction"]
+
+_MASS_TYPES = {"voronoi": igl.MASSMATRIX_TYPE_VORONOI,
+               "barycentric": igl.MASSMATRIX_TYPE_BARYCENTRIC}
 
 _DENSE_LIMIT = 600
+
+
+def cotan_laplacian(mesh):
+    """(n, n) positive semi-definite cotangent Laplacian ``-igl.cotmatrix``
+    (off-diagonal entries -(cot a + cot b)/2), on the fan triangulation."""
+    return (-igl.cotmatrix(mesh.vertices, np.asarray(mesh.triangles, dtype=np.int64))).tocsr()
+
+
+def vertex_mass(mesh, kind="barycentric"):
+    """(n,) diagonal of ``igl.massmatrix`` (units of area)."""
+    try:
+        t = _MASS_TYPES[kind]
+    except (KeyError, TypeError):
+        raise ValueError(f"mass must be one of {sorted(_MASS_TYPES)}, got {kind!r}") from None
+    M = igl.massmatrix(mesh.vertices, np.asarray(mesh.triangles, dtype=np.int64), t)
+    return np.asarray(M.diagonal()).ravel()
 
 
 def _canonical_signs(vectors):
@@ -30,7 +49,7 @@ def _canonical_signs(vectors):
     return vectors * sign
 
 
-def laplace_spectrum(mesh, k, mass="voronoi"):
+def laplace_spectrum(mesh, k, *, mass="voronoi"):
     """The k smallest eigenpairs of the cotangent Laplace-Beltrami operator.
 
     Solves ``L u = lambda M u`` with ``L = -igl.cotmatrix`` (positive
@@ -51,11 +70,13 @@ def laplace_spectrum(mesh, k, mass="voronoi"):
     values : (k,) float array
         Eigenvalues, ascending, units 1/length^2 (0 first on closed meshes).
         The unit sphere gives l (l + 1) with multiplicity 2 l + 1.
-    vectors : (n, k) float array
-        M-orthonormal eigenvectors (``vectors.T @ M @ vectors = I``), each
-        with a deterministic sign: its entry of largest magnitude (lowest
-        vertex index on ties) is positive. Within a degenerate eigenspace
-        the basis is whatever the solver returns.
+    vectors : (k, n) float array
+        M-orthonormal eigenvectors, one per row (``vectors[p]`` belongs to
+        ``values[p]``; ``vectors @ M @ vectors.T = I``), as for every
+        spectrum of the package; each with a deterministic sign: its entry
+        of largest magnitude (lowest vertex index on ties) is positive.
+        Within a degenerate eigenspace the basis is whatever the solver
+        returns.
     """
     check_mesh(mesh)
     n = mesh.n_vertices
@@ -73,7 +94,7 @@ def laplace_spectrum(mesh, k, mass="voronoi"):
         order = np.argsort(values, kind="stable")
         values, vectors = values[order], vectors[:, order]
     vectors = vectors / np.sqrt(np.einsum("i,ik,ik->k", m, vectors, vectors))
-    return values, _canonical_signs(vectors)
+    return values, _canonical_signs(vectors).T
 
 
 def laplace_reconstruction(mesh, k):
@@ -99,7 +120,7 @@ def laplace_reconstruction(mesh, k):
     if k >= mesh.n_vertices:
         raise ValueError(f"k must be smaller than the number of vertices "
                          f"({mesh.n_vertices}), got {k}")
-    _, U = laplace_spectrum(mesh, k, mass="voronoi")
+    U = laplace_spectrum(mesh, k, mass="voronoi")[1].T
     M = sp.diags(vertex_mass(mesh, "voronoi"))
     V = mesh.vertices
     try:

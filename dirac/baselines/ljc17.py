@@ -49,7 +49,7 @@ from ..operators import quaternionic
 from ..eigensolver import eigenpairs
 from ..spectra import canonicalize, quaternionic_basis
 from ..checks import check_int, check_mesh, check_number
-from ._common import (cotan_laplacian, vertex_mass)
+from .laplace import cotan_laplacian, vertex_mass
 
 __all__ = ["relative_dirac", "relative_dirac_spectrum", "ljc17_signature"]
 
@@ -65,7 +65,7 @@ def _kron(matrix, form):
     return sp.kron(matrix, sp.identity(4 if form == "real" else 2), format="csr")
 
 
-def relative_dirac(mesh, tau=1.0, form="real", unit_area=True):
+def relative_dirac(mesh, tau=1.0, *, form="real", unit_area=True):
     """LJC17's relative Dirac family ``R_tau = (1 - tau) L + tau D_N^* M_F D_N``.
 
     Parameters
@@ -102,7 +102,7 @@ def relative_dirac(mesh, tau=1.0, form="real", unit_area=True):
     return out.tocsr()
 
 
-def relative_dirac_spectrum(mesh, k, tau=1.0, unit_area=True):
+def relative_dirac_spectrum(mesh, k, *, tau=1.0, unit_area=True):
     """The k smallest eigenpairs of ``R_tau psi = lambda M_V psi`` (LJC17).
 
     Parameters
@@ -139,7 +139,7 @@ def relative_dirac_spectrum(mesh, k, tau=1.0, unit_area=True):
     return np.maximum(values, 0.0), canonicalize(vectors, a)
 
 
-def ljc17_signature(mesh, n_eigs=50, n_energies=100, tau=0.5, variance=6.0,
+def ljc17_signature(mesh, k=50, *, tau=0.5, n_energies=100, variance=6.0,
                     unit_area=True):
     """LJC17's Dirac kernel signature, as compared against in Fig. 12.
 
@@ -153,9 +153,8 @@ def ljc17_signature(mesh, n_eigs=50, n_energies=100, tau=0.5, variance=6.0,
     ----------
     mesh : Mesh
         Triangle mesh.
-    n_eigs : int
+    k : int
         Number of quaternionic eigenpairs.
-    n_energies : int
     tau : float in [0, 1]
         Interpolation of the relative Dirac family. Default 0.5 (our
         choice): at 1 (purely extrinsic) flat regions are in the kernel --
@@ -163,6 +162,7 @@ def ljc17_signature(mesh, n_eigs=50, n_energies=100, tau=0.5, variance=6.0,
         0 -- and the signature is undefined there. On open meshes the
         boundary is free: LJC17's "infinite potential well" boundary
         treatment is not implemented.
+    n_energies : int
     variance : float
     unit_area : bool
 
@@ -170,6 +170,6 @@ def ljc17_signature(mesh, n_eigs=50, n_energies=100, tau=0.5, variance=6.0,
     -------
     (n_vertices, n_energies) float array
     """
-    values, psi = relative_dirac_spectrum(mesh, n_eigs, tau, unit_area)
+    values, psi = relative_dirac_spectrum(mesh, k, tau=tau, unit_area=unit_area)
     features = np.sum(psi, axis=-1).T ** 2
-    return kernel_signature(values, features, n_energies, variance)
+    return kernel_signature(values, features, n_energies=n_energies, variance=variance)
