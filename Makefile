@@ -1,6 +1,6 @@
 # From a fresh clone, with python3 >= 3.10 and make:
 #   make figures   regenerate every figure at the paper's resolution (figures/)
-#   make test      unit tests, then every notebook in its fast setting
+#   make test      lint, unit tests, then every notebook in its fast setting
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -19,7 +19,7 @@ export OMP_NUM_THREADS ?= 1
 export OPENBLAS_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: venv data test figures benchmark clean
+.PHONY: venv data lint test figures benchmark clean
 
 venv: $(STAMP)
 
@@ -33,9 +33,13 @@ $(STAMP): pyproject.toml
 data: venv
 	$(BIN)/python -m dirac.data fetch
 
+# ruff: lint and import order of the package, the tests and the notebooks
+lint: venv
+	$(BIN)/ruff check .
+
 # Notebooks run in their fast setting and write their figures to a scratch
 # directory, so that the committed full-resolution figures stay as they are.
-test: venv data
+test: venv data lint
 	$(BIN)/python -m pytest
 	tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
 		DIRAC_FAST=1 DIRAC_FIGURES_DIR="$$tmp" \

@@ -42,6 +42,7 @@ def _laplace(mesh, k):
 def _naive(mesh, k):
     import scipy.sparse as sp
     import scipy.sparse.linalg as sla
+
     import dirac
     D = dirac.intrinsic_dirac(mesh)
     A = dirac.averaging_matrix(mesh)

@@ -44,23 +44,50 @@ The modules, in the order of the paper:
 """
 
 from . import baselines, data, plot, quaternion, shapes
-from .curvature import (edge_mean_curvature, gaussian_curvature_density, integrate_density,
-                        integrate_half_density, mean_curvature, mean_curvature_half_density,
-                        net_mean_curvature, relative_mean_curvature, willmore_energy)
+from .curvature import (
+                        edge_mean_curvature,
+                        gaussian_curvature_density,
+                        integrate_density,
+                        integrate_half_density,
+                        mean_curvature,
+                        mean_curvature_half_density,
+                        net_mean_curvature,
+                        relative_mean_curvature,
+                        willmore_energy,
+)
 from .descriptors import Invariants, dirac_signature, invariants, kernel_signature, wks
 from .eigensolver import ConvergenceError
 from .immersion import dirac_immersion, fair, spectral_reconstruction
 from .io import load_mesh, save_mesh
 from .mesh import Mesh
 from .mesh_repair import repair
-from .metrics import (Alignment, align, mean_quasi_conformal_error, quasi_conformal_error,
-                      weighted_correlation)
+from .metrics import (
+                        Alignment,
+                        align,
+                        mean_quasi_conformal_error,
+                        quasi_conformal_error,
+                        weighted_correlation,
+)
 from .minimal import minimal_family
-from .operators import (averaging_matrix, dirac_operator, extrinsic_dirac, hyperedges,
-                        intrinsic_dirac, mass_matrix)
+from .operators import (
+                        averaging_matrix,
+                        dirac_operator,
+                        extrinsic_dirac,
+                        hyperedges,
+                        intrinsic_dirac,
+                        mass_matrix,
+)
 from .painting import paint_curvature, transfer_curvature, transfer_curvature_iterative
-from .spectra import (DiracProblem, IllPosedWarning, Spectrum, SpinSolution, canonicalize,
-                      eigenspaces, solve_spin, spectrum)
+from .spectra import (
+                        DiracProblem,
+                        IllPosedWarning,
+                        Spectrum,
+                        SpinSolution,
+                        canonicalize,
+                        eigenspaces,
+                        solve_spin,
+                        spectrum,
+)
 from .spin import SpinTransformation, integrate_edges, spin_edge_vectors, spin_transform
 
 __version__ = "0.1.0"

@@ -280,7 +280,7 @@ def _cmd_paint(args):
 
 def _cmd_figures(args):
     try:
-        from .repro import figures        # optional: needs the notebook extras
+        from .repro import figures  # optional: needs the notebook extras
     except ImportError as err:
         raise ValueError(f"dirac figures needs the notebook extras ({err}); install "
                          "them with pip install 'dirac[notebooks]'") from None

@@ -4,7 +4,7 @@ A :class:`Mesh` is validated once, at construction; everything the operators
 read (face normals and areas, dual edges with their directed edge vectors,
 bending angles) is computed there, vectorised, and stored read-only.
 
-Conventions (SPEC.md, "Meshes and nets"): every interior edge is shared by
+Conventions (docs/conventions.md, "Meshes and nets"): every interior edge is shared by
 exactly two faces i, j. Seen from face i, the edge vector is
 ``e_ij = v_b - v_a`` where a -> b is the order in which the edge appears in
 face i's boundary loop; then e_ji = -e_ij.
@@ -74,7 +74,7 @@ def signed_bending_angles(edge_vectors, normals_i, normals_j):
     """Signed bending angles theta_ij in (-pi, pi) of edges between normals.
 
     ``atan2(<n_i x n_j, e/|e|>, <n_i, n_j>)`` with the normals' components
-    orthogonal to the edge (SPEC.md); positive on convex edges.
+    orthogonal to the edge (docs/conventions.md); positive on convex edges.
 
     Parameters
     ----------
@@ -353,7 +353,8 @@ class Mesh:
         """(E,) float array: signed bending angle theta_ij in (-pi, pi), radians.
 
         ``atan2(<n_i x n_j, e_ij/|e_ij|>, <n_i, n_j>)`` with the normals'
-        components orthogonal to e_ij (SPEC.md); positive on convex edges.
+        components orthogonal to e_ij (docs/conventions.md); positive on convex
+        edges.
         """
         i, j = self.dual_faces.T
         return signed_bending_angles(self.dual_edge_vectors, self.face_normals[i],

@@ -2,8 +2,8 @@
 
 The matrices of Eqs. 25-27 couple each vertex (or face) with its 2-ring, and
 minimum-degree orderings of such mesh graphs leave long chains of dependent
-columns that SuperLU factorises slowly (on ``icosphere(6)``, 87 s against
-8 s). Geometric nested dissection (George 1973; Miller, Teng, Thurston and
+columns that SuperLU factorises slowly (the README's performance section
+gives the times). Geometric nested dissection (George 1973; Miller, Teng, Thurston and
 Vavasis 1997 for meshes) uses where the unknowns sit instead: split them by
 a plane through their median along their principal direction, take the
 nodes on one side that touch the other as the separator, order both halves

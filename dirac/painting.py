@@ -123,17 +123,15 @@ def transfer_curvature_iterative(source, target, iterations=40, *, step=0.3,
     iterations : int, >= 1
     step : float, in (0, 1]
         Fraction of the remaining half-density change per iteration.
-    operator : {"intrinsic", "extrinsic"}
-    method, averaging, ill_posed : str
-        As in :class:`dirac.DiracProblem`.
-    progress : bool
-        Show a tqdm progress bar.
+    operator, method, averaging, ill_posed, progress
+        As in :func:`transfer_curvature` and :class:`dirac.DiracProblem`;
+        progress shows a tqdm bar.
 
     Returns
     -------
     list of Mesh
-        ``iterations + 1`` meshes: the source, then each iterate (centred,
-        with the source's total area).
+        The source, then each of the ``iterations`` iterates (centred, with
+        the source's total area).
     """
     check_same_faces(source, target, ("source", "target"))
     check_spin_operator(operator)

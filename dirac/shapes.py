@@ -62,8 +62,8 @@ def icosphere(level=4):
     -------
     Mesh
         20 * 4**level triangles, 10 * 4**level + 2 vertices on the unit
-        sphere, outward oriented. ``level=4`` is the mesh of SPEC.md's
-        spurious-mode example (5120 faces).
+        sphere, outward oriented. ``level=4`` (5120 faces) is the mesh on
+        which the paper shows the face problem's spurious modes (Sec. 4.3).
     """
     level = check_int("level", level, 0)
     V, F = igl.icosahedron()

@@ -607,17 +607,6 @@ def spectrum(mesh, k, *, rho=None, operator="intrinsic", method="auto", averagin
     ill_posed=...).spectrum(k, rho=rho)``: see :class:`DiracProblem` for the
     options and :meth:`DiracProblem.spectrum` for the solve.
 
-    Parameters
-    ----------
-    mesh : Mesh
-    k : int
-        Number of quaternionic eigenpairs (each eigenvalue counted once per
-        quaternionic multiplicity).
-    rho : (m,) float array, optional
-        Integrated curvature (units of length): ``D~ = D - diag(rho)``.
-    operator, method, averaging, ill_posed
-        As in :class:`DiracProblem`.
-
     Returns
     -------
     Spectrum
@@ -633,15 +622,6 @@ def solve_spin(mesh, rho, *, operator="intrinsic", method="auto", averaging="pla
 
     ``DiracProblem(mesh, ...).solve_spin(rho)``: see :class:`DiracProblem`
     and :meth:`DiracProblem.solve_spin`.
-
-    Parameters
-    ----------
-    mesh : Mesh
-    rho : (m,) float array or None
-        Integrated curvature per face (units of length); None for the
-        operator itself.
-    operator, method, averaging, ill_posed
-        As in :class:`DiracProblem`.
 
     Returns
     -------

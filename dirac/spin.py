@@ -80,9 +80,9 @@ def spin_edge_vectors(mesh, phi, *, operator="intrinsic"):
     in proportion to its length. So a face closes exactly whenever the sum
     over its interior edges does, i.e. whenever phi solves the Dirac
     equation there (Appendix A); without the correction the faces along the
-    boundary would not close (a relative least-squares residual of 0.6 for
-    an exact eigenfunction of ``folded_plane(n=9)``). The correction vanishes on closed meshes and
-    for phi = 1 (extrinsic), which gives back the input edges.
+    boundary would not close even for an exact eigenfunction (a test shows
+    it). The correction vanishes on closed meshes and for phi = 1
+    (extrinsic), which gives back the input edges.
 
     Parameters
     ----------
@@ -136,8 +136,8 @@ def integrate_edges(mesh, edge_vectors, *, weights=None):
     Solves ``v_b - v_a = t_ab`` over all edges (a, b) of ``mesh.edges`` in
     the (weighted) least-squares sense, through the normal equations (the
     graph Laplacian) with one vertex of each connected component held fixed,
-    factorised once (sparse LU without pivoting, COLAMD ordering: about a
-    second for 80k faces) for the three coordinates. Each component is
+    factorised once (sparse LU without pivoting, COLAMD ordering) for the
+    three coordinates. Each component is
     then translated so that its vertex centroid is the input component's.
 
     Parameters

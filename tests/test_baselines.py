@@ -109,7 +109,7 @@ def test_cps11_recovers_a_moebius_image_of_the_sphere():
     """Curvature painting (Fig. 7) towards a conformal target: an inversion of
     the sphere (composed with a reflection to keep the orientation) is a round
     sphere with the same faces but moved vertices; with rho the difference of
-    half-densities (SPEC.md) CPS11 must find it."""
+    half-densities (docs/conventions.md) CPS11 must find it."""
     sphere = shapes.icosphere(3)
     c = np.array([2.0, 0.0, 0.0])
     X = sphere.vertices - c
@@ -265,9 +265,11 @@ def test_ljc17_signature_changes_under_rotation_not_translation():
     s = bl.ljc17_signature(mesh, 20, n_energies=30, tau=0.5)
     assert s.shape == (mesh.n_vertices, 30)
     moved = mesh.with_vertices(mesh.vertices + [1.0, -2.0, 0.5])
-    assert np.allclose(bl.ljc17_signature(moved, 20, n_energies=30, tau=0.5), s, atol=1e-8 * s.max())
+    again = bl.ljc17_signature(moved, 20, n_energies=30, tau=0.5)
+    assert np.allclose(again, s, atol=1e-8 * s.max())
     turned = rigid(mesh)
-    change = np.linalg.norm(bl.ljc17_signature(turned, 20, n_energies=30, tau=0.5) - s) / np.linalg.norm(s)
+    rotated = bl.ljc17_signature(turned, 20, n_energies=30, tau=0.5)
+    change = np.linalg.norm(rotated - s) / np.linalg.norm(s)
     print(f"\nLJC17 signature: relative change under a rotation {change:.3f}")
     assert change > 0.1
 
@@ -366,7 +368,8 @@ def test_laplace_reconstruction():
     m = shapes.icosphere(3)
     assert dirac.align(bl.laplace_reconstruction(m, 4), m).error < 1e-4
     lumpy = lumpy_sphere()
-    errors = [dirac.align(bl.laplace_reconstruction(lumpy, k), lumpy).error for k in (4, 16, 64, 150)]
+    errors = [dirac.align(bl.laplace_reconstruction(lumpy, k), lumpy).error
+              for k in (4, 16, 64, 150)]
     assert np.all(np.diff(errors) < 0)
     with pytest.raises(ValueError, match="larger k"):
         bl.laplace_reconstruction(m, 1)

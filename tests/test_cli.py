@@ -158,7 +158,7 @@ def test_fair_one_iteration(capsys, tmp_path, ico_file):
         out_file = tmp_path / "fair.obj"
         code, out, _ = run(capsys, "fair", mesh, "--iterations", 1, "-o", out_file)
         assert code == 0
-        energies = [float(l.split()[1]) for l in out.splitlines()[1:3]]
+        energies = [float(line.split()[1]) for line in out.splitlines()[1:3]]
         assert energies[1] <= energies[0] + 1e-6
         assert dirac.load_mesh(out_file).n_vertices == dirac.load_mesh(mesh).n_vertices
 

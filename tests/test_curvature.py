@@ -30,7 +30,7 @@ def test_willmore_energy_of_the_sqrt2_torus(torus_sqrt2):
 
 @pytest.mark.parametrize("a", [1.5, 3.0])
 def test_willmore_energy_of_other_tori(a):
-    """W = pi^2 a^2 / sqrt(a^2 - 1) for R / r = a (SPEC.md)."""
+    """W = pi^2 a^2 / sqrt(a^2 - 1) for R / r = a (docs/conventions.md)."""
     W = C.willmore_energy(shapes.torus(a, 1.0, 120 * int(np.ceil(a)), 80))
     expected = np.pi ** 2 * a ** 2 / np.sqrt(a ** 2 - 1)
     assert abs(W / expected - 1) < 2e-3

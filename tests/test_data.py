@@ -11,8 +11,7 @@ import pytest
 import requests
 
 import dirac
-from dirac import Mesh
-from dirac import data
+from dirac import Mesh, data
 
 SOURCES = Path(__file__).resolve().parents[2] / "shared" / "data" / "SOURCES.md"
 NAMES = ["spot", "spot_sphere", "bunny", "bunny_fine", "teddy", "homer", "cheburashka", "fandisk",

@@ -9,8 +9,8 @@ from dirac import baselines as bl
 from dirac import descriptors as ds
 from dirac import quaternion as Q
 from dirac import shapes
-from dirac.descriptors import invariants
 from dirac.baselines import vertex_mass
+from dirac.descriptors import invariants
 from dirac.spectra import spectrum
 from helpers import axis_rotation, lumpy_sphere, rigid
 

@@ -44,9 +44,10 @@ def test_no_notebooks_is_not_an_error(repo, capsys):
 def test_notebooks_selects_by_figure_key(repo):
     for stem in ["fig01_spectra", "fig10_quads", "sec54_tessellation"]:
         write_notebook(repo / "notebooks" / f"{stem}.ipynb", "")
-    assert [p.stem for p in figures.notebooks(repo / "notebooks", ["fig01", "sec54_tessellation"])] == [
-        "fig01_spectra", "sec54_tessellation"]
-    assert [p.stem for p in figures.notebooks(repo / "notebooks", ["fig10_quads"])] == ["fig10_quads"]
+    chosen = figures.notebooks(repo / "notebooks", ["fig01", "sec54_tessellation"])
+    assert [p.stem for p in chosen] == ["fig01_spectra", "sec54_tessellation"]
+    chosen = figures.notebooks(repo / "notebooks", ["fig10_quads"])
+    assert [p.stem for p in chosen] == ["fig10_quads"]
     assert len(figures.notebooks(repo / "notebooks")) == 3
 
 

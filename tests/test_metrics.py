@@ -5,8 +5,12 @@ import pytest
 
 from dirac import shapes
 from dirac.mesh import Mesh
-from dirac.metrics import (align, mean_quasi_conformal_error, quasi_conformal_error,
-                           weighted_correlation)
+from dirac.metrics import (
+    align,
+    mean_quasi_conformal_error,
+    quasi_conformal_error,
+    weighted_correlation,
+)
 from helpers import axis_rotation, lumpy_sphere
 
 R = axis_rotation([1.0, -2.0, 0.5], 0.7)
@@ -119,7 +123,8 @@ def test_quasi_conformal_error_of_non_planar_quads_uses_the_face_plane():
     x, y = np.meshgrid(np.linspace(0, 1, 4), np.linspace(0, 1, 4))
     z = 0.4 * (x - 0.5) * (y - 0.5) + 0.1 * x ** 2                  # a saddle: twisted quads
     V = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
-    F = [[4 * j + i, 4 * j + i + 1, 4 * j + i + 5, 4 * j + i + 4] for j in range(3) for i in range(3)]
+    F = [[4 * j + i, 4 * j + i + 1, 4 * j + i + 5, 4 * j + i + 4]
+         for j in range(3) for i in range(3)]
     a = Mesh(V, F)
     assert a.net_violation > 1e-3                                   # genuinely non-planar
     b = a.with_vertices(V @ np.array([[1.5, 0.2, 0.0], [0.0, 0.8, 0.3], [0.1, 0.0, 1.0]]))

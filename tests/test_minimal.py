@@ -39,7 +39,7 @@ def test_associated_family_with_given_phi():
     phi = np.tile([0.6, 0.0, 0.8, 0.0], (m.n_faces, 1))
     out = minimal_family(m, 0.0, phi=phi)
     assert len(out) == 1
-    assert np.allclose(out[0].mesh.vertices, spin_transform(m, phi, operator="extrinsic").mesh.vertices,
-                       atol=1e-12)
+    alone = spin_transform(m, phi, operator="extrinsic").mesh
+    assert np.allclose(out[0].mesh.vertices, alone.vertices, atol=1e-12)
     with pytest.raises(ValueError, match="finite"):
         minimal_family(m, [np.inf])

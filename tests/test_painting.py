@@ -15,7 +15,8 @@ from helpers import ellipsoid
 # curvature painting and transfer
 def test_paint_zero_extrinsic_is_identity():
     m = ellipsoid(2)
-    assert align(paint_curvature(m, np.zeros(m.n_faces), operator="extrinsic").mesh, m).error < 1e-10
+    painted = paint_curvature(m, np.zeros(m.n_faces), operator="extrinsic")
+    assert align(painted.mesh, m).error < 1e-10
 
 
 def test_paint_own_curvature_intrinsic_is_nearly_identity():

@@ -7,9 +7,9 @@ import scipy.sparse as sp
 from dirac import quaternion as Q
 
 ONE = np.array([1.0, 0, 0, 0])
-I = np.array([0.0, 1, 0, 0])
-J = np.array([0.0, 0, 1, 0])
-K = np.array([0.0, 0, 0, 1])
+QI = np.array([0.0, 1, 0, 0])
+QJ = np.array([0.0, 0, 1, 0])
+QK = np.array([0.0, 0, 0, 1])
 
 
 @pytest.fixture
@@ -46,17 +46,17 @@ def dense_complex(M):
 # ----------------------------------------------------------------------
 # Hamilton product
 @pytest.mark.parametrize("p, q, pq", [
-    (I, J, K), (J, K, I), (K, I, J),
-    (J, I, -K), (K, J, -I), (I, K, -J),
-    (I, I, -ONE), (J, J, -ONE), (K, K, -ONE),
-    (ONE, I, I), (K, ONE, K),
+    (QI, QJ, QK), (QJ, QK, QI), (QK, QI, QJ),
+    (QJ, QI, -QK), (QK, QJ, -QI), (QI, QK, -QJ),
+    (QI, QI, -ONE), (QJ, QJ, -ONE), (QK, QK, -ONE),
+    (ONE, QI, QI), (QK, ONE, QK),
 ])
 def test_hamilton_table(p, q, pq):
     assert np.array_equal(Q.mul(p, q), pq)
 
 
 def test_ijk_is_minus_one():
-    assert np.array_equal(Q.mul(Q.mul(I, J), K), -ONE)
+    assert np.array_equal(Q.mul(Q.mul(QI, QJ), QK), -ONE)
 
 
 def test_associative_and_multiplicative_norm(rng):
@@ -204,7 +204,8 @@ def test_hermitian_quaternionic_matrix_gives_symmetric_and_hermitian_forms(rng):
 
 
 def test_spectra_of_real_and_complex_forms_agree(rng):
-    """SPEC.md's dense test: each eigenvalue 4 times in real, 2 times in complex form."""
+    """The dense test of docs/conventions.md: each eigenvalue 4 times in the
+    real form, 2 times in the complex form."""
     n = 7
     M = random_hermitian(n, rng)
     r, c = np.divmod(np.arange(n * n), n)

@@ -31,8 +31,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import dirac
-from dirac import shapes
-from dirac import repair
+from dirac import repair, shapes
 from helpers import euler_rotation
 
 

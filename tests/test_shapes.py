@@ -233,7 +233,8 @@ def test_folded_plane_is_an_isometric_non_planar_deformation():
     # genuinely 3D: centred vertices span three dimensions
     s = np.linalg.svd(folded.vertices - folded.vertices.mean(axis=0), compute_uv=False)
     assert s[2] > 0.1 * s[0]
-    # folds only along their grid lines, each by its angle (sign: SPEC bending)
+    # folds only along their grid lines, each by its angle (sign: the signed
+    # bending angle of docs/conventions.md)
     theta = folded.bending_angles
     bent = np.abs(theta) > 1e-12
     assert bent.sum() == 2 * (n - 1)

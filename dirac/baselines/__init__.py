@@ -22,8 +22,14 @@ discretisation is implemented and how its units map to this package's.
 ==================================  ==========================================
 """
 
-from .cps11 import (CPS11Transformation, baseline_spectrum, cps11_dirac, cps11_intrinsic,
-                    cps11_rho, cps11_spin_transform)
+from .cps11 import (
+                    CPS11Transformation,
+                    baseline_spectrum,
+                    cps11_dirac,
+                    cps11_intrinsic,
+                    cps11_rho,
+                    cps11_spin_transform,
+)
 from .cps13 import WillmoreFlow, conformal_willmore_flow, cps13_project
 from .laplace import cotan_laplacian, laplace_reconstruction, laplace_spectrum, vertex_mass
 from .ljc17 import ljc17_signature, relative_dirac, relative_dirac_spectrum

@@ -4,6 +4,7 @@ import numpy as np
 
 from ..mesh import Mesh
 
+
 def corner_opposite_edges(mesh):
     """(C, 3) edge vector opposite each corner of a triangle mesh, counter-
     clockwise: from the next corner's vertex to the one after it."""

@@ -13,7 +13,7 @@ edges of a triangle sum to zero.
 Units. CPS11 write the Dirac equation ``(D - rho) lambda = 0`` with rho a
 pointwise curvature change (1/length): the new mean curvature half-density
 is ``H~ |df~| = (H + rho) |df|``. This package's rho (``dirac.solve_spin``,
-SPEC.md) is *integrated* per face (a length). The two are related by
+docs/conventions.md) is *integrated* per face (a length). The two are related by
 
     rho_ours_f = rho_CPS11_f * A_f.
 
@@ -34,13 +34,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from .. import quaternion as Q
+from ..checks import check_array, check_mesh
 from ..curvature import mean_curvature
-from ..operators import quaternionic
 from ..eigensolver import eigenpairs
+from ..mesh import Mesh
+from ..operators import quaternionic
 from ..spectra import canonicalize, spectrum
 from ..spin import integrate_edges
-from ..checks import check_array, check_mesh
-from ..mesh import Mesh
 from ._common import corner_opposite_edges, normalized_like
 from .laplace import cotan_laplacian, vertex_mass
 

@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm.auto import tqdm
 
-from ..curvature import mean_curvature
 from ..checks import check_array, check_int, check_mesh, check_number
+from ..curvature import mean_curvature
 from .cps11 import cps11_spin_transform
 
 __all__ = ["cps13_project", "WillmoreFlow", "conformal_willmore_flow"]

@@ -44,11 +44,11 @@ import numpy as np
 import scipy.sparse as sp
 
 from .. import quaternion as Q
-from ..descriptors import kernel_signature
-from ..operators import quaternionic
-from ..eigensolver import eigenpairs
-from ..spectra import canonicalize, quaternionic_basis
 from ..checks import check_int, check_mesh, check_number
+from ..descriptors import kernel_signature
+from ..eigensolver import eigenpairs
+from ..operators import quaternionic
+from ..spectra import canonicalize, quaternionic_basis
 from .laplace import cotan_laplacian, vertex_mass
 
 __all__ = ["relative_dirac", "relative_dirac_spectrum", "ljc17_signature"]
@@ -151,10 +151,8 @@ def ljc17_signature(mesh, k=50, *, tau=0.5, n_energies=100, variance=6.0,
 
     Parameters
     ----------
-    mesh : Mesh
-        Triangle mesh.
-    k : int
-        Number of quaternionic eigenpairs.
+    mesh, k, unit_area
+        As in :func:`relative_dirac_spectrum`.
     tau : float in [0, 1]
         Interpolation of the relative Dirac family. Default 0.5 (our
         choice): at 1 (purely extrinsic) flat regions are in the kernel --
@@ -162,9 +160,8 @@ def ljc17_signature(mesh, k=50, *, tau=0.5, n_energies=100, variance=6.0,
         0 -- and the signature is undefined there. On open meshes the
         boundary is free: LJC17's "infinite potential well" boundary
         treatment is not implemented.
-    n_energies : int
-    variance : float
-    unit_area : bool
+    n_energies, variance
+        As in :func:`dirac.kernel_signature`.
 
     Returns
     -------

@@ -119,7 +119,8 @@ def write_report(figures):
         failing = [r.quantity for r in report.rows if r.holds is False]
         reason = "; ".join(failing)
         run = runtimes.get(found[key].stem)
-        seconds = "" if run is None else f"{run['seconds']:.0f} s" + ("" if run["ok"] else ", failed")
+        seconds = ("" if run is None
+                   else f"{run['seconds']:.0f} s" + ("" if run["ok"] else ", failed"))
         anchor = found[key].stem
         summary.append(f"| [{key}](#{anchor}) | {report.status} | {reason} | {seconds} |")
         png = found[key].with_suffix(".png")
