@@ -263,7 +263,7 @@ class FactorCache:
 
 
 def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
-               regulariser=None, cache=None):
+               regulariser=None, cache=None, dense=False):
     """nev quaternionic eigenpairs of the pencil ``Aop x = t Bop x``.
 
     Parameters
@@ -289,6 +289,9 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
         R above (default Bop); a positive definite one where Bop is singular.
     cache : FactorCache, optional
         Keeps the ordering and the factorisation for later calls.
+    dense : bool
+        Solve with dense LAPACK whatever the size (it is used anyway below
+        600 complex unknowns); for a large share of the eigenpairs.
 
     Returns
     -------
@@ -302,7 +305,7 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
     ConvergenceError
     """
     n = Aop.shape[0]
-    if n <= _DENSE_LIMIT:
+    if dense or n <= _DENSE_LIMIT:
         if sigma is None:
             t, X = sla_dense.eigh(Aop.toarray(), Bop.toarray())
             keep = np.argsort(-np.abs(t), kind="stable")[:2 * nev]

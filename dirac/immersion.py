@@ -44,7 +44,11 @@ def _check_immersable(mesh):
 def _positive_eigenpair(problem, k):
     """Eigenvalue and face eigenfunction of the k-th smallest positive
     eigenvalue of the intrinsic operator, counted with multiplicity."""
-    limit = problem.n_unknowns // 2
+    limit = problem.max_k
+    if k > limit:
+        raise ValueError(f"k must be an integer in [1, {limit}] for this mesh (the k-th "
+                         f"positive eigenvalue is among the {limit} of smallest magnitude "
+                         f"at best), got {k}")
     wanted = min(2 * k, limit)
     while True:
         s = problem.spectrum(wanted)

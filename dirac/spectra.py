@@ -42,6 +42,10 @@ __all__ = ["DiracProblem", "Spectrum", "SpinSolution", "spectrum", "solve_spin",
            "IllPosedWarning"]
 
 METHODS = ("auto", "vertex", "face")
+DENSE_MAX = 6000
+"""Complex unknowns up to which a spectrum asking for a large share of the
+eigenpairs (a quarter or more) is solved densely (LAPACK) instead of
+iteratively."""
 AVERAGING = ("plain", "covariant")
 ILL_POSED = ("warn", "ignore", "raise")
 
@@ -402,6 +406,15 @@ class DiracProblem:
         """Quaternionic unknowns: vertices (vertex problem) or faces (face problem)."""
         return self._A.shape[1] // 2
 
+    @property
+    def max_k(self):
+        """The largest k :meth:`spectrum` accepts: half the unknowns where the
+        dense route can take over (up to ``DENSE_MAX`` complex unknowns), an
+        eighth of them beyond, where the iterative solver's basis would
+        otherwise grow to the size of the whole space."""
+        n = self.n_unknowns
+        return n // 2 if 2 * n <= DENSE_MAX else n // 8
+
     # ------------------------------------------------------------------
     def _check_rho(self, rho):
         if rho is None:
@@ -432,6 +445,33 @@ class DiracProblem:
         scale = abs(B).sum(axis=1).max()
         res = np.linalg.norm(B @ K, axis=0) / np.linalg.norm(K, axis=0)
         return K[:, res <= 1e-10 * scale]
+
+    def _face_kernel(self, L, kernel):
+        """Complex columns (2m, c) spanning the kernel of D~ on faces, other
+        than the constant ``kernel``: the eigenvectors x of ``L x = s M x``
+        (L = D~ M^-1 D~, so s = lambda^2) with s below ``1e-12`` times the
+        mean of ``L_ii / M_ii`` (the scale of the largest s), searched for in
+        growing batches by shift-invert about 1e-10 times that mean. Small
+        genuine eigenvalues may come along: the Rayleigh-Ritz step that
+        follows gives them their values."""
+        scale = L.diagonal().real.sum() / self._M.diagonal().real.sum()
+        shift = 1e-10 * scale
+        batch, limit = 2, L.shape[0] // 2 - 1
+        while True:
+            batch = min(batch, limit)
+            s, Y = eigenpairs(L, self._M, batch, "the kernel of the face problem",
+                              self._points, sigma=-shift, definite_shift=True,
+                              cache=self._cache)
+            Y = Y[:, s <= 1e-12 * scale]
+            if Y.shape[1] < 2 * batch or batch == limit:
+                break
+            batch *= 2
+        if kernel.shape[1] and Y.shape[1]:
+            BK = self._N_lumped @ kernel
+            rest = Y - kernel @ np.linalg.solve(kernel.conj().T @ BK, BK.conj().T @ Y)
+            kept = np.linalg.norm(rest, axis=0) > 1e-3 * np.linalg.norm(Y, axis=0)
+            Y = rest[:, kept]
+        return Y
 
     def quaternions(self, X):
         """Unknown and face quaternions of complex-form columns X."""
@@ -475,8 +515,8 @@ class DiracProblem:
         method, mesh = self.method, self.mesh
         n_unknowns = self.n_unknowns
         if (isinstance(k, bool) or not isinstance(k, (int, np.integer))
-                or not 1 <= k <= n_unknowns // 2):
-            raise ValueError(f"k must be an integer in [1, {n_unknowns // 2}] for this mesh "
+                or not 1 <= k <= self.max_k):
+            raise ValueError(f"k must be an integer in [1, {self.max_k}] for this mesh "
                              f"({n_unknowns} {method} quaternions), got {k!r}")
         k = int(k)
         areas = mesh.face_areas
@@ -490,14 +530,20 @@ class DiracProblem:
         # any eigenvalue of interest.
         delta = 1e-14 * L.diagonal().real.sum() / self._N.diagonal().real.sum()
         kernel = self._constant_kernel(B)
-        need = k - kernel.shape[1] // 2
         Lreg = (L + delta * self._N_lumped).tocsr()
-        lam, X = np.zeros(0), np.zeros((L.shape[0], 0), dtype=complex)
+        # on faces, the kernel of D~ is a lambda = 0 eigenspace of Eq. 25 that
+        # the iteration on (R, L) cannot see (R vanishes there too): found
+        # apart and added to the subspace of the final Rayleigh-Ritz step
+        harmonic = self._face_kernel(L, kernel) if method == "face" else kernel[:, :0]
+        need = k - kernel.shape[1] // 2
+        X = np.zeros((L.shape[0], 0), dtype=complex)
         count = need + 2       # a margin, so that no cluster is cut at the boundary
         while need > 0:
-            mu, X = eigenpairs(R, Lreg, min(count, L.shape[0] // 2 - 1),
+            count = min(count, L.shape[0] // 2 - 1)
+            mu, X = eigenpairs(R, Lreg, count,
                                f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
-                               self._points, cache=self._cache)
+                               self._points, cache=self._cache,
+                               dense=8 * count >= L.shape[0] and L.shape[0] <= DENSE_MAX)
             # drop vectors whose face values vanish (A x ~ 0, e.g. the
             # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
             # there and their "eigenvalues" only reflect the regularisation
@@ -506,22 +552,25 @@ class DiracProblem:
             good = face_part > 0.05 * full
             if good.sum() >= 2 * need or count >= L.shape[0] // 2 - 1:
                 X = X[:, good]
-                if kernel.shape[1]:          # keep the refinement off the kernel
-                    BK = self._N_lumped @ kernel
-                    X = X - kernel @ np.linalg.solve(kernel.conj().T @ BK, BK.conj().T @ X)
-                # Rayleigh-Ritz on the J-closure of span(X): exact Kramers pairs
-                # whatever the accuracy of X (the dense solver's copies differ by
-                # up to 1e-5 on ill-conditioned pencils); on faces, with D itself,
-                # which undoes the squared condition number of D M^-1 D and
-                # restores the small eigenvalues
-                Z = np.concatenate([X, J(X)], axis=1)
-                if method == "face":
-                    lam, X = rayleigh_ritz(B, self._M, Z)
-                else:
-                    mu, X = rayleigh_ritz(R, Lreg, Z)
-                    lam = 1.0 / mu
                 break
             count += need + (~good).sum() // 2
+        X = np.concatenate([X, harmonic], axis=1)
+        lam = np.zeros(0)
+        if X.shape[1]:
+            if kernel.shape[1]:          # keep the refinement off the kernel
+                BK = self._N_lumped @ kernel
+                X = X - kernel @ np.linalg.solve(kernel.conj().T @ BK, BK.conj().T @ X)
+            # Rayleigh-Ritz on the J-closure of span(X): exact Kramers pairs
+            # whatever the accuracy of X (the dense solver's copies differ by
+            # up to 1e-5 on ill-conditioned pencils); on faces, with D itself,
+            # which undoes the squared condition number of D M^-1 D and
+            # restores the small eigenvalues
+            Z = np.concatenate([X, J(X)], axis=1)
+            if method == "face":
+                lam, X = rayleigh_ritz(B, self._M, Z)
+            else:
+                mu, X = rayleigh_ritz(R, Lreg, Z)
+                lam = 1.0 / mu
         lam = np.concatenate([np.zeros(kernel.shape[1]), lam])
         X = np.concatenate([kernel, X], axis=1)
         order = np.argsort(lam, kind="stable")

@@ -201,8 +201,12 @@ def test_immersion_of_an_annulus_says_why():
 
 
 def test_immersion_k_beyond_the_spectrum():
-    with pytest.raises(ValueError, match="only .* positive eigenvalues"):
+    # beyond what can be asked for: an error before any work
+    with pytest.raises(ValueError, match=r"k must be an integer in \[1, 6\]"):
         dirac.dirac_immersion(shapes.icosphere(0), 10)
+    # within it, but more than the positive eigenvalues among them
+    with pytest.raises(ValueError, match="only .* positive eigenvalues"):
+        dirac.dirac_immersion(shapes.icosphere(0), 6)
 
 
 # ----------------------------------------------------------------------
@@ -215,7 +219,8 @@ def woody():
 @pytest.mark.parametrize("operator", ["intrinsic", "extrinsic"])
 def test_open_mesh_face_spectrum(woody, operator):
     assert not woody.is_closed
-    s = dirac.spectrum(woody, 4, operator=operator, method="face")
+    # 5: the kernel (woody's face operator has one) and two +- pairs
+    s = dirac.spectrum(woody, 5, operator=operator, method="face")
     assert np.all(np.isfinite(s.values)) and np.all(np.isfinite(s.phi))
     if operator == "intrinsic":
         assert np.allclose(np.sort(s.values), -np.sort(s.values)[::-1], rtol=1e-6)

@@ -4,6 +4,7 @@ import warnings
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 import dirac
 from dirac import quaternion as Q
@@ -342,3 +343,65 @@ def test_convergence_error_carries_the_converged_part():
     assert str(err) == "no luck" and np.array_equal(err.values, [1.0, 2.0])
     assert err.vectors.shape == (2, 3, 4)
     assert dirac.ConvergenceError("none").values.size == 0
+
+
+# ----------------------------------------------------------------------
+# what exists: exact kernels, the range of k
+def _dense_face_spectrum(mesh, operator):
+    D = dirac.dirac_operator(mesh, operator, form="complex").toarray()
+    M = dirac.mass_matrix(mesh, form="complex").toarray()
+    return scipy.linalg.eigh(D, M, eigvals_only=True)[::2]     # each value twice
+
+
+@pytest.mark.parametrize("operator", ["intrinsic", "extrinsic"])
+def test_face_method_returns_the_exact_kernel_of_planar_open_meshes(operator):
+    """woody is planar and open (and has an odd number of faces): its face
+    operator has an exact kernel (dense LAPACK: 4e-17 and 3e-16 against
+    4.6e-4 next), which the iteration on Eq. 25 cannot see and the spectrum
+    must nevertheless list, with an eigenvector that D maps to zero."""
+    woody = dirac.load_mesh("woody")
+    s = dirac.spectrum(woody, 5, operator=operator, method="face")
+    assert np.sum(np.abs(s.values) < 1e-12) == 1
+    assert np.abs(s.values).max() > 1e-4                      # the rest are genuine
+    zero = int(np.argmin(np.abs(s.values)))
+    D = dirac.dirac_operator(woody, operator, form="real")
+    residual = np.linalg.norm(D @ s.phi[zero].ravel()) / np.linalg.norm(s.phi[zero])
+    assert residual < 1e-10
+
+
+def test_face_method_kernel_of_an_odd_open_mesh():
+    """An odd number of faces and a spectrum symmetric about 0 (n_i phi_i maps
+    lambda to -lambda): one eigenvalue must be 0."""
+    grid = shapes.folded_plane(17, folds=1)                 # 512 triangles
+    F = np.asarray(grid.faces)
+    used = np.bincount(F.ravel(), minlength=grid.n_vertices)
+    drop = next(i for i, f in enumerate(F) if np.all(used[f] > 1) and i > 0)
+    odd = dirac.Mesh(grid.vertices, np.delete(F, drop, axis=0))
+    assert odd.n_faces % 2 == 1 and 2 * odd.n_faces > 600     # the iterative route
+    exact = _dense_face_spectrum(odd, "intrinsic")
+    assert np.abs(exact).min() < 1e-12
+    s = dirac.spectrum(odd, 3, method="face")
+    assert np.abs(s.values).min() < 1e-12
+    assert np.allclose(np.sort(np.abs(s.values)), np.sort(np.abs(exact))[:3], atol=1e-10)
+
+
+def test_the_advertised_range_of_k_works():
+    """Half the unknowns where the dense route can take over: the largest k
+    asked for is solved (densely), and its smallest values agree with the
+    iterative route's; beyond it, a clear error before any work."""
+    problem = dirac.DiracProblem(shapes.random_sphere(330, seed=2))
+    assert 2 * problem.n_unknowns > 600 and problem.max_k == problem.n_unknowns // 2
+    s = problem.spectrum(problem.max_k)
+    assert s.values.size == problem.max_k and np.all(np.isfinite(s.values))
+    few = problem.spectrum(6)                                  # iterative
+    nearest = np.sort(s.values[np.argsort(np.abs(s.values), kind="stable")[:6]])
+    assert np.allclose(nearest, few.values, rtol=1e-9)
+    with pytest.raises(ValueError, match=rf"k must be an integer in \[1, {problem.max_k}\]"):
+        problem.spectrum(problem.max_k + 1)
+    # beyond the dense limit, an eighth of the unknowns
+    fine = dirac.DiracProblem(shapes.icosphere(5))
+    assert fine.max_k == fine.n_unknowns // 8
+    with pytest.raises(ValueError, match=r"k must be an integer in \[1, 1280\]"):
+        fine.spectrum(5000)
+    with pytest.raises(ValueError, match=r"k must be an integer in \[1, 1280\]"):
+        dirac.dirac_immersion(shapes.icosphere(5), 5000)
