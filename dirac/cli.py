@@ -348,10 +348,11 @@ def _parser():
                              "to faces; smooth on closed meshes) or 'face' (Eq. 25; for "
                              "meshes with boundary). Default 'auto': vertex on closed "
                              "meshes, face on open ones")
-    solver.add_argument("--averaging", choices=("plain", "covariant"), default="plain",
-                        help="vertex-to-face averaging of the vertex method: 'plain' (the "
-                             "paper's text, default) or 'covariant' (the authors' code; "
-                             "better on noisy or thin meshes)")
+    solver.add_argument("--averaging", choices=("auto", "covariant", "plain"), default="auto",
+                        help="vertex-to-face averaging of the vertex method: 'covariant' (the "
+                             "authors' code), 'plain' (the paper's text), or 'auto' "
+                             "(default): covariant for the intrinsic operator, plain for the "
+                             "extrinsic one")
 
     parser = _Parser(prog=_PROG, formatter_class=_Formatter,
                      description="Intrinsic and extrinsic discrete Dirac operators (Ye et "

@@ -69,7 +69,7 @@ def _immersion(mesh, k, method, averaging, ill_posed):
     return replace(_transform(mesh, phi, "intrinsic"), eigenvalue=value)
 
 
-def dirac_immersion(mesh, k=1, *, method="auto", averaging="plain", ill_posed="warn"):
+def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="warn"):
     """The k-th Dirac immersion (Sec. 5.3, Figs. 8, 9, 11).
 
     The spin transformation (Eq. 21) by the eigenfunction of the k-th
@@ -90,10 +90,10 @@ def dirac_immersion(mesh, k=1, *, method="auto", averaging="plain", ill_posed="w
         immersions do not close up, while the face problem's
         eigenfunctions need not be smooth (on a triangulated grid, whose
         faces form a bipartite graph, they alternate from face to face).
-    averaging : {"plain", "covariant"}
-        Vertex-to-face averaging of Eq. 26; "covariant" (the authors' code)
-        keeps the immersions of isometric folded grids equal up to a rigid
-        motion, "plain" does not.
+    averaging : {"auto", "covariant", "plain"}
+        Vertex-to-face averaging of Eq. 26, as in :class:`dirac.DiracProblem`
+        (default: covariant for the intrinsic operator, as in the authors'
+        code, plain for the extrinsic one).
     ill_posed : {"warn", "ignore", "raise"}
         As in :class:`dirac.DiracProblem`.
 
@@ -115,7 +115,7 @@ def dirac_immersion(mesh, k=1, *, method="auto", averaging="plain", ill_posed="w
     return _immersion(mesh, k, method, averaging, ill_posed)
 
 
-def fair(mesh, iterations, *, method="auto", averaging="plain", ill_posed="warn",
+def fair(mesh, iterations, *, method="auto", averaging="auto", ill_posed="warn",
          progress=True):
     """Fast fairing (Sec. 5.3, Fig. 15): repeated first Dirac immersions.
 
@@ -150,7 +150,7 @@ def fair(mesh, iterations, *, method="auto", averaging="plain", ill_posed="warn"
 
 # ----------------------------------------------------------------------
 # spectral decompositions (Sec. 5.5)
-def spectral_reconstruction(mesh, k, *, method="auto", averaging="plain", ill_posed="warn"):
+def spectral_reconstruction(mesh, k, *, method="auto", averaging="auto", ill_posed="warn"):
     """Close-to-conformal low-pass filter with Dirac eigenfunctions (Fig. 16).
 
     The identity spinor phi = 1 is projected on the span of the k

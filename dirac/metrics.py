@@ -8,17 +8,21 @@
 * :func:`weighted_correlation`: a weighted Pearson or Spearman correlation,
   for claims such as "|phi| is small where the Gaussian curvature is large"
   (Fig. 1).
+* :func:`mesh_quality`: the numbers that say whether a mesh can carry a
+  claim about its Willmore energy (a handful of near-folded faces can hold
+  most of it), and :func:`flipped_faces`, the faces a map folds over.
 """
 
 from typing import NamedTuple
 
 import numpy as np
 
-from .checks import check_array, check_same_faces
+from .checks import check_array, check_mesh, check_same_faces
+from .curvature import mean_curvature
 from .mesh import Mesh
 
-__all__ = ["quasi_conformal_error", "mean_quasi_conformal_error", "Alignment", "align",
-           "weighted_correlation"]
+__all__ = ["quasi_conformal_error", "mean_quasi_conformal_error", "flipped_faces",
+           "Alignment", "align", "weighted_correlation", "mesh_quality"]
 
 
 class Alignment(NamedTuple):
@@ -97,6 +101,40 @@ def mean_quasi_conformal_error(mesh_a, mesh_b):
     """
     err = quasi_conformal_error(mesh_a, mesh_b)
     return float(np.sum(mesh_a.face_areas * err) / mesh_a.total_area)
+
+
+def _folded(mesh):
+    """Faces whose normal points against the area-weighted normal of their
+    edge neighbours (folded over onto them)."""
+    i, j = mesh.dual_faces.T
+    n, a = mesh.face_normals, mesh.face_areas
+    around = np.zeros((mesh.n_faces, 3))
+    np.add.at(around, i, a[j, None] * n[j])
+    np.add.at(around, j, a[i, None] * n[i])
+    return np.sum(around * n, axis=1) < 0
+
+
+def flipped_faces(mesh_a, mesh_b):
+    """The faces that the map from mesh_a to mesh_b folds over.
+
+    A face is folded when its unit normal points against the area-weighted
+    sum of the normals of the faces sharing an edge with it; it is flipped
+    by the map when it is folded in mesh_b and was not in mesh_a. Such a
+    face is turned inside out with respect to its neighbours, which
+    :func:`quasi_conformal_error` (a ratio of singular values, blind to the
+    sign of the determinant) does not see: count them beside it.
+
+    Parameters
+    ----------
+    mesh_a, mesh_b : Mesh
+        Same faces.
+
+    Returns
+    -------
+    (m,) bool array
+    """
+    check_same_faces(mesh_a, mesh_b)
+    return _folded(mesh_b) & ~_folded(mesh_a)
 
 
 def align(mesh_a, mesh_b):
@@ -178,3 +216,43 @@ def _ranks(x):
     _, inverse, counts = np.unique(x, return_inverse=True, return_counts=True)
     sums = np.bincount(inverse, weights=ranks)
     return sums[inverse] / counts[inverse]
+
+
+def _corner_angles(mesh):
+    """(C,) angle at every corner of every face, radians."""
+    V, c = mesh.vertices, mesh.corners
+    nxt = mesh.corner_next
+    prev = np.empty_like(nxt)
+    prev[nxt] = np.arange(nxt.size)
+    u, v = V[c[nxt]] - V[c], V[c[prev]] - V[c]
+    cos = np.sum(u * v, axis=1) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+def mesh_quality(mesh):
+    """How well a mesh can carry a claim about its curvature (NOTEBOOKS.md).
+
+    Parameters
+    ----------
+    mesh : Mesh
+
+    Returns
+    -------
+    dict
+        ``faces``; ``min_angle_deg``, the smallest corner angle;
+        ``max_bending_deg``, the largest |bending angle| of an interior
+        edge; ``willmore``, W (Eq. 11); ``top1pct_willmore_share``, the share
+        of W held by the 1 % of faces (at least one) with the largest
+        ``H_i^2 / A_i``: near 0.01 for an even distribution, near 1 where a
+        few near-folded faces carry the energy.
+    """
+    check_mesh(mesh)
+    w = mean_curvature(mesh) ** 2 / mesh.face_areas
+    total = float(w.sum())
+    top = np.sort(w)[::-1][:max(1, int(np.ceil(0.01 * w.size)))]
+    bending = np.abs(mesh.bending_angles)
+    return {"faces": int(mesh.n_faces),
+            "min_angle_deg": float(np.degrees(_corner_angles(mesh).min())),
+            "max_bending_deg": float(np.degrees(bending.max())) if bending.size else 0.0,
+            "willmore": total,
+            "top1pct_willmore_share": float(top.sum() / total) if total > 0 else 0.0}

@@ -16,7 +16,7 @@ from .spectra import DiracProblem
 __all__ = ["paint_curvature", "transfer_curvature", "transfer_curvature_iterative"]
 
 
-def paint_curvature(mesh, rho, *, operator="intrinsic", method="auto", averaging="plain",
+def paint_curvature(mesh, rho, *, operator="intrinsic", method="auto", averaging="auto",
                     ill_posed="warn"):
     """Spin transformation with prescribed curvature rho (Figs. 7, 10).
 
@@ -60,7 +60,7 @@ def _transfer_rho(current, h_current, h_target, operator):
 
 
 def transfer_curvature(source, target, *, operator="intrinsic", method="auto",
-                       averaging="plain", ill_posed="warn"):
+                       averaging="auto", ill_posed="warn"):
     """Give ``source`` the mean curvature half-density of ``target`` (Fig. 7).
 
     One spin transformation of ``source`` with (Sec. 5.2)
@@ -96,7 +96,7 @@ def transfer_curvature(source, target, *, operator="intrinsic", method="auto",
 
 
 def transfer_curvature_iterative(source, target, iterations=40, *, step=0.3,
-                                 operator="extrinsic", method="auto", averaging="plain",
+                                 operator="extrinsic", method="auto", averaging="auto",
                                  ill_posed="warn", progress=True):
     """Curvature transfer in partial steps, rebuilding the operator each time.
 

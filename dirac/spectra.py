@@ -34,11 +34,12 @@ import scipy.sparse as sp
 from . import quaternion as Q
 from .checks import check_array, check_choice, check_mesh, check_spin_operator
 from .eigensolver import ConvergenceError, FactorCache, J, eigenpairs, rayleigh_ritz
-from .operators import averaging_matrix, dirac_operator, mass_matrix
+from .operators import averaging_matrix, dirac_operator, intrinsic_dirac, mass_matrix
 from .spin import _transform as _spin_transform
 
 __all__ = ["DiracProblem", "Spectrum", "SpinSolution", "spectrum", "solve_spin",
            "canonicalize", "quaternionic_basis", "eigenspaces", "resolve_method",
+           "resolve_averaging",
            "IllPosedWarning"]
 
 METHODS = ("auto", "vertex", "face")
@@ -46,7 +47,7 @@ DENSE_MAX = 6000
 """Complex unknowns up to which a spectrum asking for a large share of the
 eigenpairs (a quarter or more) is solved densely (LAPACK) instead of
 iteratively."""
-AVERAGING = ("plain", "covariant")
+AVERAGING = ("auto", "covariant", "plain")
 ILL_POSED = ("warn", "ignore", "raise")
 
 
@@ -179,6 +180,16 @@ def resolve_method(mesh, method):
     if method == "auto":
         return "vertex" if mesh.is_closed else "face"
     return method
+
+
+def resolve_averaging(operator, averaging):
+    """``averaging``, with ``"auto"`` resolved: covariant for the intrinsic
+    operator (Eq. 19), plain for the others (see :class:`DiracProblem`)."""
+    check_choice("averaging", averaging, AVERAGING)
+    if averaging == "auto":
+        intrinsic = operator == "intrinsic" or operator is intrinsic_dirac
+        return "covariant" if intrinsic else "plain"
+    return averaging
 
 
 def _operator_name(operator):
@@ -334,12 +345,19 @@ class DiracProblem:
         (they are left out) and the remaining eigenvalues change under
         isometric folding, while the face problem keeps the isometry
         invariance exactly (docs/conventions.md, "Open meshes").
-    averaging : {"plain", "covariant"}
+    averaging : {"auto", "covariant", "plain"}
         Vertex-to-face averaging of the vertex problem
-        (:func:`dirac.averaging_matrix`): plain (the paper's text) or
-        covariant (the authors' code; needed on thin tubes such as the
-        figure-eight torus, where plain averaging mixes frames that differ
-        by large rotations).
+        (:func:`dirac.averaging_matrix`): covariant (the authors' released
+        code: each corner value is rotated into the face's frame before it
+        is averaged) or plain (the paper's text). "auto" (default) takes
+        covariant for the intrinsic operator, whose spinors live in the
+        faces' frames: plain averaging mixes frames that differ by large
+        rotations, which breaks the figure-eight torus (Fig. 5), random
+        sphere meshings (Fig. 4) and the monotone fairing of Thm 5.1
+        (Fig. 15). It takes plain for every other operator: the extrinsic
+        operator's spinors live in the ambient frame, and covariant
+        averaging would turn the constant spinor (the identity, Eq. 15)
+        into a non-constant one and lose the rigid-motion kernel.
     ill_posed : {"warn", "ignore", "raise"}
         What to do when the vertex problem is asked for on a mesh with
         boundary: an :class:`IllPosedWarning` (default), nothing (for
@@ -352,11 +370,11 @@ class DiracProblem:
         operator with the face method.
     """
 
-    def __init__(self, mesh, *, operator="intrinsic", method="auto", averaging="plain",
+    def __init__(self, mesh, *, operator="intrinsic", method="auto", averaging="auto",
                  ill_posed="warn"):
         check_mesh(mesh)
         method = resolve_method(mesh, method)
-        check_choice("averaging", averaging, AVERAGING)
+        averaging = resolve_averaging(operator, averaging)
         check_choice("ill_posed", ill_posed, ILL_POSED)
         # operators advertising domain == "vertex" (e.g. the CPS11 baseline)
         # map vertex quaternions to faces: they are B = D A themselves
@@ -648,7 +666,7 @@ class DiracProblem:
                        solution=solution)
 
 
-def spectrum(mesh, k, *, rho=None, operator="intrinsic", method="auto", averaging="plain",
+def spectrum(mesh, k, *, rho=None, operator="intrinsic", method="auto", averaging="auto",
              ill_posed="warn"):
     """The k eigenvalues of smallest magnitude of a Dirac operator.
 
@@ -664,7 +682,7 @@ def spectrum(mesh, k, *, rho=None, operator="intrinsic", method="auto", averagin
                         ill_posed=ill_posed).spectrum(k, rho=rho)
 
 
-def solve_spin(mesh, rho, *, operator="intrinsic", method="auto", averaging="plain",
+def solve_spin(mesh, rho, *, operator="intrinsic", method="auto", averaging="auto",
                ill_posed="warn"):
     """Solve the Dirac equation ``D phi = rho phi`` in the least-squares
     sense of Eq. 27 (the building block of spin transformations, Eq. 24).

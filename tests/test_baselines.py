@@ -162,7 +162,7 @@ def test_baseline_spectrum_reproduces_dirac_spectrum_for_face_operators():
         return intrinsic_dirac(m, form=form) @ averaging_matrix(m, form=form)
     composed.domain = "vertex"
 
-    ours = dirac.spectrum(mesh, 6, operator="intrinsic")
+    ours = dirac.spectrum(mesh, 6, operator="intrinsic", averaging="plain")
     again = bl.baseline_spectrum(mesh, 6, operator=composed)
     assert np.allclose(again.values, ours.values, rtol=1e-8)
 

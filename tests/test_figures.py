@@ -7,6 +7,7 @@ import sys
 import nbformat
 import pytest
 
+from dirac import shapes
 from dirac.repro import figures, report
 
 RECORD = """\
@@ -76,6 +77,7 @@ def test_write_report_lists_every_figure(tmp_path):
     good.save(tmp_path)
     (tmp_path / "fig02_willmore.png").write_bytes(b"")
     bad = report.Report("sec54_tessellation", title="Tessellations")
+    bad.mesh("icosphere(1)", shapes.icosphere(1))
     bad.add("W, flipped", 16.35, 15.0, 0.1)
     bad.add("W, regular", 12.76, 12.74, 0.1)
     bad.save(tmp_path)
@@ -84,17 +86,19 @@ def test_write_report_lists_every_figure(tmp_path):
         {"fig02_willmore": {"seconds": 41.6, "ok": True, "fast": False}}))
     figures.write_report(tmp_path)
     text = (tmp_path / "README.md").read_text()
-    head, _, body = text.partition("|---|---|---|---|")
+    head, _, body = text.partition("|---|---|---|---|---|")
     rows = [line for line in body.split("\n\n")[0].splitlines() if line.startswith("| ")]
     assert len(rows) == len(figures.EXPECTED) == 18
-    assert rows[0] == "| fig01 | not yet | no notebook | |"
-    assert rows[1] == "| [fig02](#fig02_willmore) | reproduced |  | 42 s |"
+    assert rows[0] == "| fig01 | not yet | | no notebook | |"
+    assert rows[1] == "| [fig02](#fig02_willmore) | reproduced | 1 / 1 |  | 42 s |"
     assert rows[4].startswith("| fig05 | unreadable |")
-    assert rows[-1] == "| [sec54_tessellation](#sec54_tessellation) | partly | W, flipped |  |"
-    # one section per reported figure, with its image and table
+    assert rows[-1] == ("| [sec54_tessellation](#sec54_tessellation) | partly | 1 / 2 | "
+                        "W, flipped: ours 15, paper 16.35 |  |")
+    # one section per reported figure, with its image, table and meshes
     assert "## fig02: Willmore energy" in body and "![fig02_willmore](fig02_willmore.png)" in body
     assert "## sec54_tessellation: Tessellations" in body and "| W, flipped" in body
-    assert "total notebook run time 42 s" in head
+    assert "| icosphere(1) | 80 |" in body
+    assert "total notebook run time 42 s" in head and "*reproduced*" in head
 
 
 def test_runs_only_from_a_checkout(tmp_path, monkeypatch, capsys):

@@ -118,13 +118,19 @@ def test_fairing_round_sphere_stays():
 
 # ----------------------------------------------------------------------
 # spectral reconstructions (Sec. 5.5, Fig. 16)
-def test_dirac_reconstruction_improves_with_k():
-    """1.9 % -> 0.4 % (RMS / diagonal) from k = 1 to 80 on the lumpy sphere,
-    with a quasi-conformal error below that of the Laplace reconstruction."""
+@pytest.mark.parametrize("averaging", ["covariant", "plain"])
+def test_dirac_reconstruction_improves_with_k(averaging):
+    """The RMS distance to the input (relative to the bounding-box diagonal)
+    falls from k = 2 to 8 to 80 on the lumpy sphere (with plain averaging to
+    0.4 %), with a quasi-conformal error below that of the Laplace
+    reconstruction."""
     m = lumpy_sphere()
-    errors = [align(spectral_reconstruction(m, k).mesh, m).error for k in (1, 8, 80)]
+    errors = [align(spectral_reconstruction(m, k, averaging=averaging).mesh, m).error
+              for k in (2, 8, 80)]
     assert errors[0] > errors[1] > errors[2]
-    assert errors[2] < 0.006
-    dirac = mean_quasi_conformal_error(m, spectral_reconstruction(m, 32).mesh)
+    if averaging == "plain":
+        assert errors[2] < 0.006
+    dirac = mean_quasi_conformal_error(m, spectral_reconstruction(m, 32,
+                                                                  averaging=averaging).mesh)
     laplace = mean_quasi_conformal_error(m, laplace_reconstruction(m, 32))
     assert dirac < laplace

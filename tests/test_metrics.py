@@ -1,4 +1,5 @@
-"""Tests for dirac.metrics: quasi-conformal error, alignment, correlation."""
+"""Tests for dirac.metrics: quasi-conformal error, flipped faces, alignment,
+correlation, mesh quality."""
 
 import numpy as np
 import pytest
@@ -7,7 +8,9 @@ from dirac import shapes
 from dirac.mesh import Mesh
 from dirac.metrics import (
     align,
+    flipped_faces,
     mean_quasi_conformal_error,
+    mesh_quality,
     quasi_conformal_error,
     weighted_correlation,
 )
@@ -144,3 +147,37 @@ def test_align_returns_named_fields():
     result = align(2.0 * m.vertices + 1.0, m)
     vertices, error = result                                        # a named pair
     assert result.error == error < 1e-14 and np.allclose(result.vertices, m.vertices)
+
+
+# ----------------------------------------------------------------------
+# flipped faces and mesh quality
+def test_flipped_faces_are_those_a_map_folds_over():
+    m = shapes.icosphere(2)
+    assert not flipped_faces(m, m).any()
+    assert not flipped_faces(m, m.with_vertices(2.0 * m.vertices @ R.T + 1.0)).any()
+    F = np.asarray(m.faces)
+    ring = np.setdiff1d(F[np.any(F == 0, axis=1)], [0])
+    V = m.vertices.copy()
+    V[0] += 1.8 * (V[ring[0]] - V[0])            # dragged over a neighbour: faces fold over
+    pushed = m.with_vertices(V)
+    flipped = flipped_faces(m, pushed)
+    turned = np.sum(pushed.face_normals * m.face_normals, axis=1) < 0   # a local fold: the
+    assert flipped.sum() >= 2 and np.array_equal(flipped, turned)     # normals reverse
+    assert not flipped_faces(pushed, pushed).any()    # folded in both: not flipped by the map
+
+
+def test_mesh_quality():
+    q = mesh_quality(shapes.icosphere(0))                          # 20 equilateral faces
+    assert q["faces"] == 20 and q["min_angle_deg"] == pytest.approx(60.0)
+    assert q["max_bending_deg"] == pytest.approx(np.degrees(np.arccos(np.sqrt(5) / 3)))
+    assert q["top1pct_willmore_share"] == pytest.approx(1 / 20)   # one face of twenty alike
+    sphere = shapes.icosphere(3)
+    even = mesh_quality(sphere)
+    assert even["willmore"] == pytest.approx(4 * np.pi, rel=0.01)
+    assert even["top1pct_willmore_share"] < 0.02
+    V = sphere.vertices.copy()
+    V[0] *= 1.6                                   # one sharp spike: its faces hold most of W
+    spiky = mesh_quality(sphere.with_vertices(V))
+    assert spiky["top1pct_willmore_share"] > 0.3 and spiky["max_bending_deg"] > 60
+    quads = mesh_quality(shapes.uv_sphere(6, 12, quads=True))
+    assert 0 < quads["min_angle_deg"] < 90

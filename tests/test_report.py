@@ -1,4 +1,4 @@
-"""Tests for dirac.report: rows, status, table, JSON, assertions, environment."""
+"""Tests for dirac.repro.report: rows, the strict status, table, JSON, assertions."""
 
 import json
 
@@ -39,13 +39,57 @@ def test_explicit_holds_for_claims_that_are_not_one_number():
 
 def test_info_rows_are_shown_but_neither_claims_nor_asserted():
     rep = Report("fig06_isometric_plane")
-    row = rep.info("eigenvalue range", "about +-0.5", "+-0.58", note="depends on the grid")
+    row = rep.info("eigenvalue range", "+-0.58", note="depends on the grid")
     assert row.holds is None and row.check is False and row.tolerance is None
-    assert rep.status == "not computed"
+    assert row.paper is None and not row.is_claim
+    assert rep.status == "not computed" and rep.tally() == (0, 0)
     rep.assert_all()
     assert "| info " in rep.table()
     rep.add("claim", 0.0, 0.0, 1e-8)
     assert rep.status == "reproduced"
+    with pytest.raises(TypeError):
+        rep.info("a paper number is no context", 0.5, 0.58, note="x")
+
+
+def test_not_comparable_rows_cap_the_status_at_partly():
+    rep = Report("fig16_spectral_filtering")
+    rep.add("Dirac Q, k = 6", 1.30, 1.25, 0.1)
+    assert rep.status == "reproduced"
+    row = rep.not_comparable("Laplace Q, k = 6", 697, 1.8, "the paper's mesh is unknown")
+    assert row.check is False and row.asserted is False and not row.comparable
+    assert row.note == "not comparable: the paper's mesh is unknown"
+    assert rep.status == "partly" and rep.tally() == (1, 2)
+    assert rep.reasons() == ["Laplace Q, k = 6: not comparable: the paper's mesh is unknown"]
+    assert "| not comparable " in rep.table()
+    rep.assert_all()                                   # never asserted
+    with pytest.raises(ValueError, match="carries the paper's number"):
+        rep.not_comparable("no paper", None, 1.0, "x")
+    with pytest.raises(ValueError, match="why"):
+        rep.not_comparable("no reason", 1.0, 1.0, " ")
+    with pytest.raises(ValueError, match="not_comparable"):
+        rep.add("sneaky", 1.0, 1.0, 0.1, note="not comparable: hidden")
+
+
+def test_reasons_say_what_fails_in_words():
+    rep = Report("fig09_dirac_animals")
+    rep.add("cat: immersion closes", "closes", 0.05, "< 0.1", holds=True)
+    rep.add("lion: residual", None, 0.25, "< 0.1", holds=False, asserted=False)
+    rep.add("camel: residual", 0.0, None, 0.1)
+    assert rep.reasons() == ["lion: residual: ours 0.25", "camel: residual: not computed"]
+    assert rep.tally() == (1, 3) and rep.status == "partly"
+
+
+def test_mesh_quality_goes_into_the_json(tmp_path):
+    from dirac import shapes
+    rep = Report("fig04_sphere_spectra")
+    quality = rep.mesh("icosphere(2)", shapes.icosphere(2))
+    assert quality["faces"] == 320 and 40 < quality["min_angle_deg"] < 60
+    assert 0.0 < quality["top1pct_willmore_share"] < 0.05
+    rep.add("x", 1.0, 1.0, 0.1)
+    data = json.loads(rep.save(tmp_path).read_text())
+    assert data["meshes"]["icosphere(2)"] == quality
+    assert data["claims"] == {"held": 1, "total": 1}
+    assert Report.load(tmp_path / "fig04_sphere_spectra.json").meshes == data["meshes"]
 
 
 def test_floor_and_digits_keep_json_reproducible():
@@ -55,7 +99,7 @@ def test_floor_and_digits_keep_json_reproducible():
     assert rep.add("kept", 0.0, 3.2e-9, 1e-8, floor=1e-11).ours == 3.2e-9
     assert rep.add("big", 0.0, 5e-8, 1e-8, floor=1e-11).holds is False
     assert rep.add("rho", "> 0", 0.3055049, "> 0", holds=True).ours == 0.306
-    assert rep.info("obs", None, -1e-14, floor=1e-11).ours == "< 1e-11"
+    assert rep.info("obs", -1e-14, floor=1e-11).ours == "< 1e-11"
     with pytest.raises(ValueError, match="digits"):
         Report("fig01_x", digits=0)
 
@@ -64,10 +108,13 @@ def test_status_from_the_rows():
     rep = Report("fig04_sphere_spectra")
     assert rep.status == "not computed"
     rep.add("a", 1.0, None, 0.1)
-    assert rep.status == "not computed"
+    assert rep.status == "not reproduced"               # a claim, not computed
+    rep.add("b", 1.0, 1.01, 0.1)
+    assert rep.status == "partly"
+    rep = Report("fig04_sphere_spectra")
     rep.add("b", 1.0, 1.01, 0.1)
     assert rep.status == "reproduced"
-    rep.add("c", 1.0, 2.0, 0.1, check=False)
+    rep.add("c", 1.0, 2.0, 0.1, asserted=False)
     assert rep.status == "partly"
     only_bad = Report("fig04_sphere_spectra")
     only_bad.add("c", 1.0, 2.0, 0.1)
@@ -77,8 +124,8 @@ def test_status_from_the_rows():
 def test_assert_all_lists_failing_checked_rows_only():
     rep = Report("fig04_sphere_spectra")
     rep.add("good", 1.0, 1.0, 0.1)
-    rep.add("known failure", 1.0, 1.8, 0.1, check=False, note="slivers")
-    rep.assert_all()                                   # the unchecked row is skipped
+    rep.add("known failure", 1.0, 1.8, 0.1, asserted=False, note="slivers")
+    rep.assert_all()                                   # the unasserted row is skipped
     rep.add("regression", 3.0, 3.5, 0.1, note="icosphere(4)")
     with pytest.raises(AssertionError) as err:
         rep.assert_all()
@@ -91,7 +138,7 @@ def test_assert_all_lists_failing_checked_rows_only():
 def test_table_has_the_contract_columns():
     rep = Report("fig02_willmore", "Willmore energy")
     rep.add("W sphere", 12.59, 12.608382161, 0.05, note="icosphere(3)")
-    rep.add("claim", "identical", "yes", "1e-8", holds=True, check=False)
+    rep.add("claim", "identical", "yes", "1e-8", holds=True, asserted=False)
     lines = rep.table().splitlines()
     assert lines[0] == "fig02_willmore: Willmore energy (reproduced)"
     header = [c.strip() for c in lines[2].strip("|").split("|")]

@@ -124,15 +124,15 @@ def test_vertex_problem_on_open_mesh_is_ill_posed():
     sv = np.linalg.svd(B.toarray(), compute_uv=False)
     assert np.sum(sv < 1e-10 * sv.max()) >= 2
     with pytest.warns(dirac.IllPosedWarning, match="method='face'") as caught:
-        a = dirac.spectrum(flat, 4, method="vertex")
+        a = dirac.spectrum(flat, 4, method="vertex", averaging="plain")
     assert caught[0].filename == __file__           # points at the caller's line
     with pytest.warns(dirac.IllPosedWarning):
-        b = dirac.spectrum(folded, 4, method="vertex")
+        b = dirac.spectrum(folded, 4, method="vertex", averaging="plain")
     assert np.abs(a.values - b.values).max() > 1e-2
     # asked for on purpose: no warning, the same numbers; or an error
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        again = dirac.spectrum(flat, 4, method="vertex", ill_posed="ignore")
+        again = dirac.spectrum(flat, 4, method="vertex", averaging="plain", ill_posed="ignore")
     assert np.array_equal(again.values, a.values)
     with pytest.raises(ValueError, match="ill-posed"):
         dirac.spectrum(flat, 4, method="vertex", ill_posed="raise")
@@ -153,7 +153,8 @@ def test_eigenvectors_are_normalised_and_canonical(ico4_spectrum, ico4):
 
 
 def test_vertex_quaternions_average_to_face_quaternions(ico4_spectrum, ico4):
-    A = dirac.averaging_matrix(ico4)
+    assert ico4_spectrum.averaging == "covariant"           # the intrinsic default
+    A = dirac.averaging_matrix(ico4, covariant=True)
     for x, f in zip(ico4_spectrum.vertex_phi, ico4_spectrum.phi):
         assert np.allclose(A @ x.ravel(), f.ravel(), atol=1e-12)
 
@@ -239,8 +240,9 @@ def test_vertex_domain_operator_takes_the_place_of_D_A():
     def composed(m, form="real"):
         return dirac.intrinsic_dirac(m, form=form) @ dirac.averaging_matrix(m, form=form)
     composed.domain = "vertex"
-    a = dirac.spectrum(mesh, 6)
-    b = dirac.spectrum(mesh, 6, operator=composed)
+    a = dirac.spectrum(mesh, 6, averaging="plain")
+    b = dirac.spectrum(mesh, 6, operator=composed)           # "auto": plain, as composed
+    assert b.averaging == "plain"
     assert np.allclose(a.values, b.values, rtol=1e-8)
     with pytest.raises(ValueError, match="method='vertex'"):
         dirac.spectrum(mesh, 2, operator=composed, method="face")
@@ -405,3 +407,22 @@ def test_the_advertised_range_of_k_works():
         fine.spectrum(5000)
     with pytest.raises(ValueError, match=r"k must be an integer in \[1, 1280\]"):
         dirac.dirac_immersion(shapes.icosphere(5), 5000)
+
+
+def test_averaging_auto_is_covariant_for_the_intrinsic_operator_only():
+    """Covariant averaging rotates each corner value into the face's frame:
+    right for the intrinsic operator, whose spinors live in the faces'
+    frames (the first immersion of a lumpy unit sphere is round, lambda_1 ~
+    1; plain averaging gives a spurious 1.37), and wrong for the extrinsic
+    one, whose constant spinor (the identity, rigid motions) it destroys."""
+    sphere = shapes.icosphere(3)
+    assert dirac.spectrum(sphere, 2).averaging == "covariant"
+    assert dirac.spectrum(sphere, 2, operator="extrinsic").averaging == "plain"
+    assert dirac.spectrum(sphere, 2, operator=dirac.intrinsic_dirac).averaging == "covariant"
+    plain = dirac.spectrum(sphere, 2, operator="extrinsic", averaging="plain").values
+    covariant = dirac.spectrum(sphere, 2, operator="extrinsic", averaging="covariant").values
+    assert np.abs(plain).min() < 1e-10 and np.abs(covariant).min() > 0.5
+    lumpy = shapes.noisy_sphere(2, 0.1, seed=1)
+    first = {av: dirac.dirac_immersion(lumpy, averaging=av).eigenvalue
+             for av in ("covariant", "plain")}
+    assert abs(first["covariant"] - 1) < 0.01 and abs(first["plain"] - 1) > 0.3

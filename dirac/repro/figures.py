@@ -89,14 +89,28 @@ def run_notebook(path, env):
     client.execute(env=env)
 
 
+def _mesh_table(meshes):
+    """The input meshes' quality as a Markdown table ("" without meshes)."""
+    if not meshes:
+        return ""
+    lines = ["| input mesh | faces | min angle (deg) | max bending (deg) | W | "
+             "top 1 % share of W |", "|---|---|---|---|---|---|"]
+    for name, q in meshes.items():
+        lines.append(f"| {name} | {q['faces']} | {q['min_angle_deg']:.3g} | "
+                     f"{q['max_bending_deg']:.4g} | {q['willmore']:.5g} | "
+                     f"{q['top1pct_willmore_share']:.2f} |")
+    return "\n".join(lines) + "\n"
+
+
 def write_report(figures):
     """Write ``README.md`` in the figures directory: the reproduction report.
 
-    At the top, a summary table of every expected figure with its status
-    (reproduced / partly / not reproduced, with the claims that do not
-    hold as the reason, or "not yet" without a JSON) and its notebook's run
-    time from ``runtimes.json``; then one section per figure with the
-    image, the report's title and its "paper vs ours" table.
+    At the top, a summary table of every expected figure with its strict
+    status (:attr:`dirac.repro.report.Report.status`), the claims that hold
+    out of all claims, what does not hold, in words, and its notebook's run
+    time from ``runtimes.json`` ("not yet" without a JSON); then one section
+    per figure with the image, the report's title, its "paper vs ours" table
+    and the quality of its input meshes.
 
     Parameters
     ----------
@@ -105,35 +119,42 @@ def write_report(figures):
     """
     runtimes = _read_runtimes(figures)
     found = {_key(p.stem): p for p in sorted(figures.glob("*.json"))}
-    summary = ["| figure | status | reason | run time |", "|---|---|---|---|"]
+    summary = ["| figure | status | claims held | what does not hold | run time |",
+               "|---|---|---|---|---|"]
     sections = []
     for key in EXPECTED:
         if key not in found:
-            summary.append(f"| {key} | not yet | no notebook | |")
+            summary.append(f"| {key} | not yet | | no notebook | |")
             continue
         try:
             report = Report.load(found[key])
         except (KeyError, TypeError, ValueError):
-            summary.append(f"| {key} | unreadable | {found[key].name} is not a report | |")
+            summary.append(f"| {key} | unreadable | | {found[key].name} is not a report | |")
             continue
-        failing = [r.quantity for r in report.rows if r.holds is False]
-        reason = "; ".join(failing)
+        held, total = report.tally()
+        reason = "; ".join(report.reasons()).replace("|", "\\|")
         run = runtimes.get(found[key].stem)
         seconds = ("" if run is None
                    else f"{run['seconds']:.0f} s" + ("" if run["ok"] else ", failed"))
         anchor = found[key].stem
-        summary.append(f"| [{key}](#{anchor}) | {report.status} | {reason} | {seconds} |")
+        summary.append(f"| [{key}](#{anchor}) | {report.status} | {held} / {total} | "
+                       f"{reason} | {seconds} |")
         png = found[key].with_suffix(".png")
         image = f"![{png.stem}]({png.name})\n\n" if png.exists() else ""
         table = report.table(title=False)
+        meshes = _mesh_table(report.meshes)
         sections.append(f'<a id="{anchor}"></a>\n## {key}: {report.title}\n\n'
-                        f"{image}Status: **{report.status}**"
+                        f"{image}Status: **{report.status}** ({held} of {total} claims hold)"
                         f"{' (fast setting)' if report.saved_fast else ''}. "
-                        f"Numbers: [{found[key].name}]({found[key].name}).\n\n{table}\n")
+                        f"Numbers: [{found[key].name}]({found[key].name}).\n\n{table}\n"
+                        + (f"\n{meshes}" if meshes else ""))
     total = sum(r["seconds"] for r in runtimes.values())
     text = ("# Figures of Ye et al. 2018, reproduced\n\n"
             "Written by `make figures` (`python -m dirac.repro`) from the notebooks' "
-            f"JSON files; total notebook run time {total:.0f} s.\n\n"
+            f"JSON files; total notebook run time {total:.0f} s. A figure is *reproduced* "
+            "only when every claim it carries (every paper number and paper claim, and our "
+            "own checks) is compared with a stated tolerance and holds; a paper number that "
+            "cannot be compared caps it at *partly*.\n\n"
             + "\n".join(summary) + "\n\n" + "\n".join(sections))
     (figures / "README.md").write_text(text)
 

@@ -5,19 +5,31 @@ quantity the paper prints or asserts, with the paper's value, ours, the
 tolerance we accept and whether the claim holds. The report prints as a
 table ``quantity | paper | ours | tolerance | holds``, is saved as
 ``figNN_<what>.json`` beside the figure, and ``assert_all`` turns every
-checked row into an assertion::
+asserted row into an assertion::
 
     rep = report.Report("fig02_willmore", "Willmore energy of nets")
+    rep.mesh("bunny", bunny)                      # its quality, in the JSON
     rep.add("W (icosphere 3)", paper=12.59, ours=w, tolerance=0.05)
     rep.add("W invariant under inversion", paper="293.53 vs 293.54",
-            ours=f"{w0:.2f} vs {w1:.2f}", holds=abs(w1 - w0) < 1e-2 * w0)
+            ours=f"{w0:.2f} vs {w1:.2f}", tolerance="relative change < 1e-4",
+            holds=abs(w1 - w0) < 1e-4 * w0)
     print(rep.table())
     rep.save(report.figures_dir())
     rep.assert_all()
 
-A claim we cannot reproduce stays in the table with ``check=False``: it is
-shown (and makes the status "partly"), but not asserted. Context that is no
-claim (a setting, an observation) goes in with :meth:`Report.info`.
+Three kinds of rows, and the strict status they give (NOTEBOOKS.md):
+
+* :meth:`Report.add`, a claim compared with a tolerance. A claim we cannot
+  reproduce stays in the table with ``asserted=False``: shown, compared,
+  failing, not asserted.
+* :meth:`Report.not_comparable`, a paper number that cannot be compared
+  (its mesh is unknown, its definition ambiguous), with the reason.
+* :meth:`Report.info`, context that is no claim (a setting, an
+  observation of ours); it never carries a paper number.
+
+The status is computed, not typed: "reproduced" only if every claim (every
+compared row and every not-comparable one) is compared and holds,
+"partly" if some do, "not reproduced" if none does.
 
 :func:`fast` and :func:`figures_dir` read the environment variables of the
 notebook runner (:mod:`dirac.repro.figures`): ``DIRAC_FAST`` selects the small
@@ -33,7 +45,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import check_int
+from ..checks import check_int, check_mesh
+from ..metrics import mesh_quality
 
 __all__ = ["Row", "Report", "fast", "figures_dir"]
 
@@ -108,8 +121,11 @@ def _show(x):
 class Row:
     """One row of a report: see :meth:`Report.add` for the fields.
 
-    ``holds`` is None for a row not computed or for context
-    (:meth:`Report.info`, which also has ``check=False``).
+    ``check`` says whether the row is a claim compared with a tolerance,
+    ``asserted`` whether :meth:`Report.assert_all` asserts it; a
+    not-comparable row has ``check=False`` and a note that starts with
+    "not comparable:", an informational one ``check=False`` and no paper
+    value. ``holds`` is None where nothing was compared.
     """
 
     quantity: str
@@ -119,6 +135,30 @@ class Row:
     holds: bool | None
     note: str = ""
     check: bool = True
+    asserted: bool = True
+
+    @property
+    def comparable(self):
+        return not self.note.startswith(NOT_COMPARABLE)
+
+    @property
+    def is_claim(self):
+        """Compared with a tolerance, or a paper number that could not be."""
+        return self.check or not self.comparable
+
+    def reason(self):
+        """Why the claim is not reproduced, in words ("" if it holds)."""
+        if not self.comparable:
+            return f"{self.quantity}: {self.note}"
+        if self.holds is None:
+            return f"{self.quantity}: not computed"
+        if not self.holds:
+            paper = "" if self.paper in (None, "") else f", paper {_show(self.paper)}"
+            return f"{self.quantity}: ours {_show(self.ours)}{paper}"
+        return ""
+
+
+NOT_COMPARABLE = "not comparable: "
 
 
 class Report:
@@ -148,11 +188,12 @@ class Report:
         self.parameters = dict(parameters or {})
         self.digits = check_int("digits", digits, 1, 17)
         self.rows = []
+        self.meshes = {}
         self.saved_fast = None          # the "fast" flag of a loaded file
 
-    def add(self, quantity, paper, ours, tolerance=None, holds=None, note="", check=True,
+    def add(self, quantity, paper, ours, tolerance=None, holds=None, note="", asserted=True,
             floor=None):
-        """Add a row and return it.
+        """Add a claim compared with a tolerance, and return its row.
 
         Parameters
         ----------
@@ -160,23 +201,27 @@ class Report:
             What is compared, with units where they matter.
         paper : float or str or None
             The paper's number; a string for a claim that is not one number
-            (``"< 1e-8"``, ``"identical"``), None if the paper gives none.
+            (``"< 1e-8"``, ``"identical"``), None for a claim of ours that
+            the paper does not state (a check of the method).
         ours : float or str or None
             Our number; None if it could not be computed (the row then
-            neither holds nor fails: ``holds`` is None).
+            neither holds nor fails: ``holds`` is None, and the claim does
+            not count as reproduced).
         tolerance : float or str or None
             Absolute tolerance on ``|ours - paper|``, or a description of the
-            criterion when ``holds`` is given.
+            criterion when ``holds`` is given. Say in ``note`` where it comes
+            from (a convergence order, a noise level, the paper's digits).
         holds : bool, optional
             Whether the claim holds. When not given it is computed as
             ``|ours - paper| <= tolerance``, which needs all three to be
             numbers (a ValueError says so otherwise); NaN never holds.
             Non-finite numbers are stored as the strings "nan", "inf".
         note : str
-            Which mesh, which setting, why a claim is not reproduced.
-        check : bool
-            False for a claim shown but known not to hold (or not asserted);
-            :meth:`assert_all` skips it.
+            Which mesh, which setting, where the tolerance comes from, why a
+            claim is not reproduced.
+        asserted : bool
+            False for a claim shown and compared but known not to hold;
+            :meth:`assert_all` skips it (it still lowers the status).
         floor : float, optional
             A number ``ours`` of magnitude below floor is stored as the
             string ``"< floor"`` (``holds`` is still computed from the exact
@@ -187,8 +232,7 @@ class Report:
         -------
         Row
         """
-        if not isinstance(quantity, str) or not quantity:
-            raise ValueError(f"quantity must be a non-empty string, got {quantity!r}")
+        self._check_quantity(quantity)
         raw = [_number(x) for x in (paper, ours, tolerance)]
         paper, ours = self._value(paper, "paper"), self._value(ours, "ours", floor)
         tolerance = self._value(tolerance, "tolerance")
@@ -204,9 +248,78 @@ class Report:
             if not isinstance(holds, (bool, np.bool_)):
                 raise TypeError(f"holds must be a bool or None, got {type(holds).__name__}")
             holds = bool(holds)
-        row = Row(quantity, paper, ours, tolerance, holds, str(note), bool(check))
+        if note.startswith(NOT_COMPARABLE):
+            raise ValueError("a compared row's note cannot start with 'not comparable:'; "
+                             "use Report.not_comparable")
+        row = Row(quantity, paper, ours, tolerance, holds, str(note), True, bool(asserted))
         self.rows.append(row)
         return row
+
+    def not_comparable(self, quantity, paper, ours, reason, floor=None):
+        """Add a paper number that cannot be compared with ours, and why.
+
+        It caps the figure's status at "partly" and is never asserted.
+
+        Parameters
+        ----------
+        quantity : str
+        paper : float or str
+            The paper's number or claim.
+        ours : float or str or None
+            Our nearest number, shown for the reader.
+        reason : str
+            Why no comparison is possible (the paper's mesh is unknown, its
+            definition is ambiguous, ...).
+        floor : float, optional
+            As in :meth:`add`.
+
+        Returns
+        -------
+        Row
+        """
+        self._check_quantity(quantity)
+        if paper in (None, ""):
+            raise ValueError(f"row {quantity!r}: a not-comparable row carries the paper's "
+                             "number or claim")
+        if not isinstance(reason, str) or not reason.strip():
+            raise ValueError(f"row {quantity!r}: say why it cannot be compared")
+        row = Row(quantity, self._value(paper, "paper"), self._value(ours, "ours", floor),
+                  None, None, NOT_COMPARABLE + reason.strip(), False, False)
+        self.rows.append(row)
+        return row
+
+    def info(self, quantity, ours, note="", floor=None):
+        """Add context that is no claim (a setting, an observation of ours):
+        shown with holds "info", never asserted, not counted in the status,
+        and never carrying a paper number. ``floor`` as in :meth:`add`.
+
+        Returns
+        -------
+        Row
+        """
+        self._check_quantity(quantity)
+        row = Row(quantity, None, self._value(ours, "ours", floor), None, None, str(note),
+                  False, False)
+        self.rows.append(row)
+        return row
+
+    def mesh(self, name, mesh):
+        """Record an input mesh's quality (:func:`dirac.metrics.mesh_quality`)
+        under ``"meshes"`` in the JSON, and return it.
+
+        Returns
+        -------
+        dict
+        """
+        check_mesh(mesh)
+        quality = mesh_quality(mesh)
+        self.meshes[str(name)] = {k: self._value(v, k) for k, v in quality.items()}
+        return self.meshes[str(name)]
+
+    @staticmethod
+    def _check_quantity(quantity):
+        if not isinstance(quantity, str) or not quantity:
+            raise ValueError(f"quantity must be a non-empty string, got {quantity!r}")
 
     def _value(self, x, name, floor=None):
         number = _number(x)
@@ -214,38 +327,31 @@ class Report:
             return f"< {floor:g}"
         return _value(x, name, self.digits)
 
-    def info(self, quantity, paper, ours, note="", floor=None):
-        """Add a row that is context, not a claim (a setting, a value the
-        paper prints for another mesh, an observation of ours): shown with
-        holds "info", never asserted, not counted in the status. ``floor``
-        as in :meth:`add`.
-
-        Returns
-        -------
-        Row
-        """
-        if not isinstance(quantity, str) or not quantity:
-            raise ValueError(f"quantity must be a non-empty string, got {quantity!r}")
-        row = Row(quantity, self._value(paper, "paper"), self._value(ours, "ours", floor),
-                  None, None, str(note), False)
-        self.rows.append(row)
-        return row
+    def tally(self):
+        """(held, total): the claims that hold, and all claims (compared
+        rows and not-comparable ones)."""
+        claims = [r for r in self.rows if r.is_claim]
+        return sum(r.check and r.holds is True for r in claims), len(claims)
 
     @property
     def status(self):
-        """``"reproduced"`` (every computed row holds), ``"partly"`` (some
-        do), ``"not reproduced"`` (none does) or ``"not computed"`` (no
-        computed row)."""
-        done = [r.holds for r in self.rows if r.holds is not None]
-        if not done:
+        """``"reproduced"`` (every claim compared and holding), ``"partly"``
+        (some do), ``"not reproduced"`` (none does) or ``"not computed"`` (no
+        claim)."""
+        held, total = self.tally()
+        if not total:
             return "not computed"
-        if all(done):
+        if held == total:
             return "reproduced"
-        return "partly" if any(done) else "not reproduced"
+        return "partly" if held else "not reproduced"
+
+    def reasons(self):
+        """Why the status is not "reproduced", one phrase per claim (list of str)."""
+        return [r.reason() for r in self.rows if r.is_claim and r.reason()]
 
     def failures(self):
-        """The checked rows that do not hold (list of Row)."""
-        return [r for r in self.rows if r.check and r.holds is False]
+        """The asserted rows that do not hold (list of Row)."""
+        return [r for r in self.rows if r.asserted and r.holds is False]
 
     def table(self, title=True):
         """The rows as a Markdown table "quantity | paper | ours | tolerance |
@@ -254,10 +360,12 @@ class Report:
         head = ["quantity", "paper", "ours", "tolerance", "holds", "note"]
         body = []
         for r in self.rows:
-            if r.holds is None:
+            if not r.comparable:
+                holds = "not comparable"
+            elif r.holds is None:
                 holds = "n/a" if r.check else "info"
             else:
-                holds = _show(r.holds) + ("" if r.check else " (not asserted)")
+                holds = _show(r.holds) + ("" if r.asserted else " (not asserted)")
             body.append([_show(r.quantity), _show(r.paper), _show(r.ours),
                          _show(r.tolerance), holds, _show(r.note)])
         width = [max(len(line[i]) for line in [head] + body) for i in range(len(head))]
@@ -273,10 +381,13 @@ class Report:
         return self.table()
 
     def to_dict(self):
-        """The JSON content (dict): figure, title, fast, status, parameters, rows."""
+        """The JSON content (dict): figure, title, fast, status, claims held
+        and total, parameters, the input meshes' quality, rows."""
+        held, total = self.tally()
         return {"figure": self.figure, "title": self.title, "fast": fast(),
-                "status": self.status,
+                "status": self.status, "claims": {"held": held, "total": total},
                 "parameters": {k: _json_ready(v, self.digits) for k, v in self.parameters.items()},
+                "meshes": self.meshes,
                 "rows": [asdict(r) for r in self.rows]}
 
     def save(self, directory=None):
@@ -303,11 +414,12 @@ class Report:
         data = json.loads(Path(path).read_text())
         rep = cls(data["figure"], data.get("title", ""), data.get("parameters"))
         rep.rows = [Row(**row) for row in data["rows"]]
+        rep.meshes = data.get("meshes", {})
         rep.saved_fast = data.get("fast")
         return rep
 
     def assert_all(self):
-        """Raise AssertionError listing every checked row that does not hold."""
+        """Raise AssertionError listing every asserted row that does not hold."""
         bad = self.failures()
         if bad:
             lines = [f"  {r.quantity}: paper {_show(r.paper)}, ours {_show(r.ours)}, "
