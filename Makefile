@@ -1,6 +1,7 @@
 # From a fresh clone, with python3 >= 3.10 and make:
 #   make figures   regenerate every figure at the paper's resolution (figures/)
 #   make test      unit tests, then every notebook in its fast setting
+#   make docs      the documentation site, into site/ (make test-docs checks it)
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -46,6 +47,23 @@ figures: venv data
 
 benchmark: venv data
 	$(BIN)/python -m benchmarks.spectrum
+
+# The site: built from the repository's files (nothing executed, nothing
+# fetched), warnings are errors.
+.PHONY: docs test-docs
+DOCS_STAMP := $(VENV)/docs.stamp
+
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/pip install -e '.[docs]'
+	touch $@
+
+docs: $(DOCS_STAMP)
+	$(BIN)/python -m sphinx -W --keep-going -q -b html -d build/doctrees docs site
+	@echo "site/index.html"
+
+# Builds the site afresh in a scratch directory and checks it.
+test-docs: $(DOCS_STAMP)
+	$(BIN)/python -m pytest tests/test_docs.py tests/test_project.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis

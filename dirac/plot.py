@@ -19,6 +19,14 @@ mesh towards the camera, in world coordinates.
 
 Figures are created through pyplot (so notebooks show them); close them with
 ``plt.close(fig)`` in loops. Nothing here selects a backend.
+
+Interactive views
+-----------------
+:func:`show` draws a mesh as a plotly ``Mesh3d`` that can be rotated and
+zoomed in Jupyter, VS Code and exported HTML, with the same ``values``,
+``camera``, ``up`` and colour map arguments as :func:`render`. It needs the
+optional extra ``viewer`` (``pip install 'dirac[viewer]'``); the static
+renderer stays the one used for ``figures/``.
 """
 
 from pathlib import Path
@@ -32,7 +40,7 @@ from matplotlib.colors import Normalize, to_rgb
 
 from .checks import check_mesh
 
-__all__ = ["render", "render_row", "plot_spectra", "savefig"]
+__all__ = ["render", "render_row", "show", "plot_spectra", "savefig"]
 
 DEFAULT_CAMERA = (20.0, 30.0)
 """Default ``(elev, azim)`` in degrees: a three-quarter view from the front."""
@@ -45,6 +53,8 @@ _AMBIENT = 0.3
 _BASE_COLOUR = "#b8c2d0"
 _UP_AXES = ("x", "y", "z")
 _MARKERS = "os^Dvp<>h*"
+_COLOURSCALE_STEPS = 65      # samples of a matplotlib colour map for plotly
+_EYE_DISTANCE = 2.0          # plotly's camera eye, in units of the scene box
 
 
 def _camera_basis(camera, up):
@@ -74,29 +84,34 @@ def _camera_basis(camera, up):
     return basis
 
 
-def _face_values(mesh, values):
-    """(m,) float array of per-face values (per-vertex ones averaged over each
-    face's corners), or None."""
-    if values is None:
-        return None
+def _checked_values(mesh, values):
+    """``(values, per_face)``: values as a finite (m,) or (n,) float array and
+    whether it is per face (an array whose length is both m and n is)."""
     values = np.asarray(values)
     if np.iscomplexobj(values) or not np.issubdtype(values.dtype, np.number):
         raise TypeError(f"values must be real numbers, got dtype {values.dtype}")
     values = values.astype(float)
     m, n = mesh.n_faces, mesh.n_vertices
-    if values.shape == (m,):
-        out = values
-    elif values.shape == (n,):
-        out = (np.bincount(mesh.corner_faces, weights=values[mesh.corners],
-                           minlength=m) / mesh.face_sizes)
-    else:
+    if values.shape not in ((m,), (n,)):
         raise ValueError(f"values must have shape ({m},) (one per face) or ({n},) "
                          f"(one per vertex), got {values.shape}")
     bad = np.flatnonzero(~np.isfinite(values))
     if bad.size:
         raise ValueError(f"values has {bad.size} non-finite entries (first at "
                          f"index {bad[0]}); replace them before plotting")
-    return out
+    return values, values.shape == (m,)
+
+
+def _face_values(mesh, values):
+    """(m,) float array of per-face values (per-vertex ones averaged over each
+    face's corners), or None."""
+    if values is None:
+        return None
+    values, per_face = _checked_values(mesh, values)
+    if per_face:
+        return values
+    return (np.bincount(mesh.corner_faces, weights=values[mesh.corners],
+                        minlength=mesh.n_faces) / mesh.face_sizes)
 
 
 def _norm(face_values, vmin, vmax):
@@ -283,6 +298,98 @@ def render_row(meshes, values=None, titles=None, *, camera=DEFAULT_CAMERA, up="y
     if norm is not None and colorbar:
         fig.colorbar(ScalarMappable(norm, matplotlib.colormaps.get_cmap(cmap)),
                      ax=axes, shrink=0.8)
+    return fig
+
+
+def _colourscale(cmap):
+    """A matplotlib colour map as a plotly colour scale: [[t, "rgb(r,g,b)"], ...]."""
+    t = np.linspace(0.0, 1.0, _COLOURSCALE_STEPS)
+    rgb = np.rint(255 * matplotlib.colormaps.get_cmap(cmap)(t)[:, :3]).astype(int)
+    return [[float(x), f"rgb({r},{g},{b})"] for x, (r, g, b) in zip(t, rgb)]
+
+
+def _xyz(vector):
+    """A 3-vector as plotly's {"x": ..., "y": ..., "z": ...}."""
+    return {axis: float(c) for axis, c in zip("xyz", vector)}
+
+
+def show(mesh, values=None, *, camera=DEFAULT_CAMERA, up="y", cmap="viridis",
+         vmin=None, vmax=None, colorbar=True, title=None, label=None):
+    """An interactive 3-D view of a mesh: rotate, zoom, read values off a colour bar.
+
+    A plotly figure with one ``Mesh3d`` trace (polygons fan-triangulated),
+    flat-shaded, seen through an orthographic camera placed as in
+    :func:`render`. It displays itself as the last expression of a Jupyter
+    or VS Code cell (or with ``fig.show()``), and ``fig.write_html(path)``
+    writes a self-contained page.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    values : (m,) or (n,) array_like of float, optional
+        Per-face values (one colour per face) or per-vertex values
+        (interpolated across each face), mapped through ``cmap``. An array
+        whose length is both m and n is read as per-face. Without values the
+        mesh is light grey.
+    camera : (2,) or (3,) array_like of float
+        The initial view: ``(elev, azim)`` in degrees or a direction towards
+        the camera, as for :func:`render`.
+    up : {"x", "y", "z"}
+        The world axis that points up on screen.
+    cmap : str or matplotlib.colors.Colormap
+        A matplotlib colour map, converted for plotly, so that both
+        renderers colour the same values alike.
+    vmin, vmax : float, optional
+        Colour scale limits; default to the extreme values.
+    colorbar : bool
+        Show the colour bar (only when values are given).
+    title : str, optional
+    label : str, optional
+        Title of the colour bar (the quantity and its units).
+
+    Returns
+    -------
+    plotly.graph_objects.Figure
+
+    Raises
+    ------
+    ImportError
+        If plotly is not installed (the ``viewer`` extra).
+    TypeError, ValueError
+        For the arguments :func:`render` rejects: not a Mesh, values that are
+        not real, of a length other than m or n, non-finite, vmin > vmax, a
+        malformed camera or up axis.
+    """
+    check_mesh(mesh)
+    basis = _camera_basis(camera, up)
+    trace = {}
+    if values is not None:
+        values, per_face = _checked_values(mesh, values)
+        norm = _norm(values, vmin, vmax)
+        if per_face:
+            values = np.repeat(values, mesh.face_sizes - 2)   # triangles in face order
+        trace.update(intensity=values, intensitymode="cell" if per_face else "vertex",
+                     colorscale=_colourscale(cmap), cmin=norm.vmin, cmax=norm.vmax,
+                     showscale=bool(colorbar), colorbar={"title": {"text": label}})
+    else:
+        trace.update(color=_BASE_COLOUR)
+    try:
+        import plotly.graph_objects as go
+    except ImportError:
+        raise ImportError("dirac.plot.show needs plotly, the optional extra 'viewer': "
+                          "pip install 'dirac[viewer]' (dirac.plot.render draws "
+                          "static figures without it)") from None
+    V, T = mesh.vertices, mesh.triangles
+    fig = go.Figure(go.Mesh3d(x=V[:, 0], y=V[:, 1], z=V[:, 2], i=T[:, 0], j=T[:, 1],
+                              k=T[:, 2], flatshading=True, **trace))
+    hidden = {"visible": False}
+    fig.update_layout(
+        title=title, margin={"l": 0, "r": 0, "b": 0, "t": 40 if title else 0},
+        scene={"aspectmode": "data", "xaxis": hidden, "yaxis": hidden, "zaxis": hidden,
+               "camera": {"eye": _xyz(_EYE_DISTANCE * basis[2]),
+                          "up": _xyz(basis[1]),
+                          "center": {"x": 0, "y": 0, "z": 0},
+                          "projection": {"type": "orthographic"}}})
     return fig
 
 

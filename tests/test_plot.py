@@ -1,6 +1,9 @@
 """Tests for dirac.plot: culling, painter's order, colour mapping, polygons,
-validation, files and layouts. Drawn polygons are read back from the
+validation, files and layouts, and the interactive view (skipped without
+plotly, except its validation). Drawn polygons are read back from the
 PolyCollection and matched to faces through their screen coordinates."""
+
+import sys
 
 import matplotlib
 
@@ -218,3 +221,115 @@ def test_plot_spectra():
         plot.plot_spectra(spectra, ["one"])
     with pytest.raises(ValueError, match="spectrum 0"):
         plot.plot_spectra([np.ones((2, 2))])
+
+
+# ----------------------------------------------------------------------
+# show: the interactive view (plotly, the optional extra "viewer")
+def _trace(fig):
+    assert len(fig.data) == 1
+    return fig.data[0]
+
+
+def test_show_draws_the_faces_as_triangles_coloured_per_face():
+    pytest.importorskip("plotly", reason="the viewer extra: pip install -e '.[viewer]'")
+    sphere = shapes.uv_sphere(n_lat=6, n_lon=12, quads=True)
+    assert set(sphere.face_sizes) == {3, 4}
+    values = np.random.default_rng(3).normal(size=sphere.n_faces)
+    trace = _trace(plot.show(sphere, values))
+    assert trace.type == "mesh3d" and trace.intensitymode == "cell"
+    np.testing.assert_array_equal(np.stack([trace.x, trace.y, trace.z], axis=1), sphere.vertices)
+    triangles = np.stack([trace.i, trace.j, trace.k], axis=1)
+    assert triangles.shape == (np.sum(sphere.face_sizes - 2), 3)
+    # each triangle lies in one face, and carries that face's value
+    loops = [set(loop) for loop in sphere.faces]
+    owners = []
+    for t in triangles:
+        owner = [f for f, loop in enumerate(loops) if set(t) <= loop]
+        assert len(owner) == 1
+        owners.append(owner[0])
+    np.testing.assert_array_equal(trace.intensity, values[owners])
+    np.testing.assert_array_equal(np.bincount(owners), sphere.face_sizes - 2)
+    assert (trace.cmin, trace.cmax) == (values.min(), values.max())
+    assert trace.showscale
+
+
+def test_show_vertex_values_limits_and_colour_map(bumpy):
+    pytest.importorskip("plotly", reason="the viewer extra: pip install -e '.[viewer]'")
+    values = bumpy.vertices[:, 1] ** 3
+    trace = _trace(plot.show(bumpy, values, cmap="magma", vmin=-0.5, vmax=0.25, label="y^3"))
+    assert trace.intensitymode == "vertex"
+    np.testing.assert_array_equal(trace.intensity, values)
+    assert (trace.cmin, trace.cmax) == (-0.5, 0.25)
+    assert trace.colorbar.title.text == "y^3"
+    scale = trace.colorscale
+    assert scale[0][0] == 0.0 and scale[-1][0] == 1.0
+    for t, colour in (scale[0], scale[len(scale) // 2], scale[-1]):
+        expected = np.rint(255 * np.array(plt.get_cmap("magma")(t)[:3])).astype(int)
+        assert colour == "rgb({},{},{})".format(*expected)
+
+
+def test_show_without_values_is_grey_without_colour_bar(bumpy):
+    pytest.importorskip("plotly", reason="the viewer extra: pip install -e '.[viewer]'")
+    trace = _trace(plot.show(bumpy, title="bumpy"))
+    assert trace.intensity is None and trace.color is not None
+    assert not trace.showscale
+    assert not _trace(plot.show(bumpy, bumpy.face_centroids[:, 0], colorbar=False)).showscale
+
+
+@pytest.mark.parametrize("up", ["x", "y", "z"])
+@pytest.mark.parametrize("elev, azim", [(0, 0), (25, 40), (-60, 200)])
+def test_show_camera_looks_as_render_does(bumpy, up, elev, azim):
+    pytest.importorskip("plotly", reason="the viewer extra: pip install -e '.[viewer]'")
+    e, a = np.radians([elev, azim])
+    towards = np.roll([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)],
+                      "xyz".index(up) - 2)                   # as in test_camera_angles...
+    camera = plot.show(bumpy, camera=(elev, azim), up=up).layout.scene.camera
+    eye = np.array([camera.eye.x, camera.eye.y, camera.eye.z])
+    screen_up = np.array([camera.up.x, camera.up.y, camera.up.z])
+    np.testing.assert_allclose(eye / np.linalg.norm(eye), towards, atol=1e-12)
+    assert abs(screen_up @ towards) < 1e-12
+    if abs(elev) < 90:       # screen up is the world's up axis, tilted by the elevation
+        assert screen_up["xyz".index(up)] > 0
+    assert camera.projection.type == "orthographic"
+
+
+def test_show_front_view_known_value(bumpy):
+    pytest.importorskip("plotly", reason="the viewer extra: pip install -e '.[viewer]'")
+    camera = plot.show(bumpy, camera=(0, 0), up="y").layout.scene.camera
+    np.testing.assert_allclose([camera.eye.x, camera.eye.y, camera.eye.z], [0, 0, 2], atol=1e-15)
+    np.testing.assert_allclose([camera.up.x, camera.up.y, camera.up.z], [0, 1, 0], atol=1e-15)
+
+
+def test_show_writes_a_self_contained_page(bumpy, tmp_path):
+    pytest.importorskip("plotly", reason="the viewer extra: pip install -e '.[viewer]'")
+    path = tmp_path / "view.html"
+    plot.show(bumpy, bumpy.face_centroids[:, 2]).write_html(path)
+    text = path.read_text()
+    assert '"type":"mesh3d"' in text.replace(" ", "")
+    assert len(text) > 1_000_000          # plotly.js embedded: opens without a network
+
+
+def test_show_rejects_what_render_rejects(bumpy):
+    # validation comes first, so these hold with or without plotly
+    m, n = bumpy.n_faces, bumpy.n_vertices
+    with pytest.raises(ValueError, match=rf"\({m},\).*\({n},\)"):
+        plot.show(bumpy, np.zeros(m + 1))
+    with pytest.raises(ValueError, match="non-finite"):
+        plot.show(bumpy, np.r_[np.zeros(n - 1), np.inf])
+    with pytest.raises(TypeError, match="real"):
+        plot.show(bumpy, np.zeros(m, dtype=complex))
+    with pytest.raises(ValueError, match="vmin"):
+        plot.show(bumpy, np.zeros(m), vmin=1, vmax=0)
+    with pytest.raises(ValueError, match="camera"):
+        plot.show(bumpy, camera=(0, 0, 0))
+    with pytest.raises(ValueError, match="up"):
+        plot.show(bumpy, up="w")
+    with pytest.raises(TypeError, match="Mesh"):
+        plot.show((bumpy.vertices, bumpy.faces))
+
+
+def test_show_without_plotly_says_how_to_get_it(bumpy, monkeypatch):
+    for name in ("plotly", "plotly.graph_objects"):
+        monkeypatch.setitem(sys.modules, name, None)        # import raises ImportError
+    with pytest.raises(ImportError, match=r"pip install 'dirac\[viewer\]'"):
+        plot.show(bumpy)

@@ -1,0 +1,310 @@
+"""The generated pages of the dirac site (``make docs``), as a Sphinx extension.
+
+The site is made of the repository's own files, so that it cannot drift from
+them; nothing is executed. When the builder starts, this extension writes
+into the source directory (``docs/``; the written files are ignored by git):
+
+* ``figures/index.md``: the reproduction report, ``figures/README.md``;
+* ``figures/<stem>.md``: one page per notebook ``notebooks/<stem>.ipynb``:
+  its first (caption) cell, the committed full-resolution image
+  ``figures/<stem>.png`` and the "paper vs ours" table of
+  ``figures/<stem>.json`` (with the environment that made them, when the
+  JSON records it), then the notebook's cells, markdown as it is and code
+  as code blocks;
+* ``data.md``: ``data/README.md``, the meshes and their licences;
+* ``api/index.rst`` and one ``api/<module>.rst`` per public module of the
+  package, found by walking it (so a new module appears by itself) and
+  ordered as in the module map of ``dirac/__init__.py``'s docstring.
+
+The front page is ``README.md``, inserted into ``index.md`` as it is read.
+The docstrings write formulas in plain text (``|e_ij|``, ``|phi|^2``), which
+reStructuredText would read as substitutions; :func:`plain_text_math`
+escapes their bars before napoleon reads the numpy-style sections.
+Relative links in the copied files are rewritten for the site: a link to
+one of these sources points to its page, a link to another file of the
+repository (an image, a JSON table) points to that file, which Sphinx then
+copies into the site.
+"""
+
+import importlib
+import inspect
+import json
+import os
+import pkgutil
+import re
+from pathlib import Path, PurePosixPath
+
+from sphinx.util.docstrings import prepare_docstring
+
+import dirac
+from dirac.repro.environment import environment_table
+from dirac.repro.report import Report
+
+ROOT = Path(__file__).resolve().parents[2]
+"""The repository's root."""
+
+GENERATED = ("figures", "api", "data.md")
+"""What this extension writes into the source directory (ignored by git)."""
+
+_BACKTICKS = re.compile(r"(``.+?``|`[^`]*`)")
+_LINK = re.compile(r"(!?\[[^\]]*\])\(([^)\s]+)\)")
+_SCHEME = re.compile(r"^[a-zA-Z][a-zA-Z0-9+.-]*:")
+
+
+def _notebooks():
+    return sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+
+def page_of():
+    """Repository files that become pages: {repository path: page path}, both
+    relative (POSIX), the page relative to the source directory."""
+    pages = {"README.md": "index.md", "figures/README.md": "figures/index.md",
+             "data/README.md": "data.md", "docs/conventions.md": "conventions.md"}
+    pages.update({f"notebooks/{nb.name}": f"figures/{nb.stem}.md" for nb in _notebooks()})
+    return pages
+
+
+def rewrite_links(text, source, page, pages):
+    """Rewrite the relative Markdown links of ``source`` for its copy at ``page``.
+
+    Parameters
+    ----------
+    text : str
+        Markdown read from the repository file ``source``.
+    source, page : str
+        The file's repository path and its page's path in the site sources.
+    pages : dict
+        :func:`page_of`.
+
+    Returns
+    -------
+    str
+        Links to a page source point to its page, links to other existing
+        files of the repository to the file; in the report, a link to the
+        anchor of a figure points to that figure's page. Other links (with
+        a scheme, to an anchor, or to nothing that exists) are kept, so that
+        the build reports the missing ones.
+    """
+    here = PurePosixPath(page).parent
+    figures = {Path(p).stem: p for r, p in pages.items() if r.startswith("notebooks/")}
+
+    def target(match):
+        label, link = match.groups()
+        if _SCHEME.match(link):
+            return match.group(0)
+        path, _, anchor = link.partition("#")
+        if not path:
+            if source == "figures/README.md" and anchor in figures:
+                return f"{label}({os.path.relpath(figures[anchor], here)})"
+            return match.group(0)
+        resolved = os.path.normpath(PurePosixPath(source).parent / path)
+        if resolved in pages:
+            new = os.path.relpath(pages[resolved], here)
+        elif (ROOT / resolved).is_file():
+            new = os.path.relpath(Path("..", resolved), here)   # docs/ is one level down
+        else:
+            return match.group(0)
+        return f"{label}({PurePosixPath(new)}{'#' + anchor if anchor else ''})"
+
+    return _LINK.sub(target, text)
+
+
+def _fence(code, language="python"):
+    """A fenced code block longer than any backtick run inside it."""
+    run = max((len(m) for m in re.findall(r"`+", code)), default=0)
+    ticks = "`" * max(3, run + 1)
+    return f"{ticks}{language}\n{code}\n{ticks}"
+
+
+def figure_page(notebook, pages):
+    """The Markdown page of one figure notebook (see the module docstring)."""
+    cells = json.loads(notebook.read_text())["cells"]
+    stem = notebook.stem
+    source, page = f"notebooks/{notebook.name}", pages[f"notebooks/{notebook.name}"]
+
+    def cell_text(cell):
+        text = "".join(cell["source"]).strip()
+        if cell["cell_type"] == "markdown":
+            return rewrite_links(text, source, page, pages)
+        return _fence(text) if cell["cell_type"] == "code" else ""
+
+    table = ROOT / "figures" / f"{stem}.json"
+    image = ROOT / "figures" / f"{stem}.png"
+    head = []
+    if cells and cells[0]["cell_type"] == "markdown" and "".join(cells[0]["source"]).startswith("# "):
+        head.append(cell_text(cells.pop(0)))
+    else:
+        head.append(f"# {stem}")
+    head.append("## The result at the paper's resolution")
+    if image.is_file():
+        head.append(f"![{stem}](../../figures/{image.name})")
+    if table.is_file():
+        report = Report.load(table)
+        setting = "fast" if report.saved_fast else "full"
+        head.append(f"Status: **{report.status}** ({setting} setting). Image and table as "
+                    f"committed in `figures/` by `make figures`; the numbers: "
+                    f"[{table.name}](../../figures/{table.name}).")
+        head.append(report.table(title=False))
+        record = json.loads(table.read_text()).get("environment")
+        if record is not None:
+            head.append("Computed with:\n\n" + environment_table(record))
+    else:
+        head.append("This notebook has no committed result yet (`make figures` writes it).")
+    head.append(f"## The notebook\n\n`notebooks/{notebook.name}`, without its outputs: "
+                f"`python -m dirac.repro --only {stem}` runs it (add `--fast` for the "
+                "small setting of `make test`).")
+    return "\n\n".join(head + [t for t in map(cell_text, cells) if t]) + "\n"
+
+
+def report_page(pages):
+    """The reproduction report, with a (hidden) table of contents of the figure pages."""
+    text = rewrite_links((ROOT / "figures" / "README.md").read_text(), "figures/README.md",
+                         "figures/index.md", pages)
+    toc = "\n".join(nb.stem for nb in _notebooks())
+    return f"{text.rstrip()}\n\n```{{toctree}}\n:hidden:\n\n{toc}\n```\n"
+
+
+def modules(package=dirac):
+    """The package and its public modules, in the order of the module map of
+    its docstring (``:mod:`` references), then any others by name; the
+    modules of a subpackage follow it. Private modules and ``__main__`` are
+    left out."""
+    names = [m.name for m in pkgutil.walk_packages(package.__path__, package.__name__ + ".")
+             if not any(part.startswith("_") for part in m.name.split("."))]
+    mapped = re.findall(r":mod:`~?([\w.]+)`", package.__doc__ or "")
+
+    def key(name):
+        top = ".".join(name.split(".")[:2])
+        return (mapped.index(top) if top in mapped else len(mapped), top, name)
+
+    return [package.__name__] + sorted(names, key=key)
+
+
+def _heading(text, underline="="):
+    return f"{text}\n{underline * len(text)}\n"
+
+
+def module_page(name, title=None):
+    """The reStructuredText API page of one module (titled ``title``, default
+    its name).
+
+    Its docstring, then each name of ``__all__`` it defines (classes with
+    their members), then links to the names it only re-exports from other
+    modules, which are documented where they are defined.
+    """
+    module = importlib.import_module(name)
+    own, linked = [], []
+    for attr in getattr(module, "__all__", []):
+        obj = getattr(module, attr)
+        if inspect.ismodule(obj):
+            linked.append(f":py:mod:`{attr} <{obj.__name__}>`")
+        elif getattr(obj, "__module__", name) != name and (inspect.isclass(obj)
+                                                          or callable(obj)):
+            linked.append(f":py:obj:`{attr} <{obj.__module__}.{obj.__qualname__}>`")
+        elif inspect.isclass(obj) and issubclass(obj, BaseException):
+            own.append(f".. autoexception:: {name}.{attr}\n   :show-inheritance:\n")
+        elif inspect.isclass(obj):
+            own.append(f".. autoclass:: {name}.{attr}\n   :members:\n")
+        elif callable(obj):
+            own.append(f".. autofunction:: {name}.{attr}\n")
+        else:
+            no_value = "   :no-value:\n" if " at 0x" in repr(obj) else ""
+            own.append(f".. autodata:: {name}.{attr}\n{no_value}")
+    parts = [_heading(title or name), f".. automodule:: {name}\n"] + own
+    if linked:
+        parts.append(f"Importable from ``{name}``, documented where they are defined: "
+                     + ", ".join(linked) + ".\n")
+    return "\n".join(parts)
+
+
+def api_index(names):
+    """The API index: the package's page (its docstring with the module map,
+    its names) and the table of contents of the module pages."""
+    toc = "\n".join(f"   {n}" for n in names[1:])
+    return (module_page(names[0], "API reference")
+            + f"\n.. toctree::\n   :maxdepth: 1\n   :caption: Modules\n\n{toc}\n")
+
+
+def generated_pages():
+    """Every generated page: {path relative to the source directory: text}."""
+    pages = page_of()
+    out = {"figures/index.md": report_page(pages),
+           "data.md": rewrite_links((ROOT / "data" / "README.md").read_text(),
+                                    "data/README.md", "data.md", pages)}
+    out.update({pages[f"notebooks/{nb.name}"]: figure_page(nb, pages) for nb in _notebooks()})
+    names = modules()
+    out["api/index.rst"] = api_index(names)
+    out.update({f"api/{n}.rst": module_page(n) for n in names[1:]})
+    return out
+
+
+def write_pages(app):
+    """builder-inited: write the generated pages, each only if its text changed
+    (so that Sphinx rereads only those), and remove stale ones."""
+    srcdir = Path(app.srcdir)
+    pages = generated_pages()
+    for rel, text in pages.items():
+        path = srcdir / rel
+        path.parent.mkdir(parents=True, exist_ok=True)
+        if not path.is_file() or path.read_text() != text:
+            path.write_text(text)
+    for top in GENERATED:
+        for path in (srcdir / top).rglob("*") if (srcdir / top).is_dir() else []:
+            if path.is_file() and path.relative_to(srcdir).as_posix() not in pages:
+                path.unlink()
+
+
+def insert_readme(app, docname, source):
+    """source-read: the front page is README.md, its links rewritten."""
+    if docname != "index":
+        return
+    readme = ROOT / "README.md"
+    app.env.note_dependency(str(readme))
+    source[0] = rewrite_links(readme.read_text(), "README.md", "index.md", page_of()) \
+        + "\n\n" + source[0]
+
+
+def _escape_bars(line):
+    """``|`` as ``\\|`` outside backtick spans (literals, roles) of one line."""
+    return "".join(part if i % 2 else part.replace("|", "\\|")
+                   for i, part in enumerate(_BACKTICKS.split(line)))
+
+
+def plain_text_math(app, what, name, obj, options, lines):
+    """autodoc-process-docstring, before napoleon: read docstrings as the plain
+    text they are written in.
+
+    * The bars of absolute values and norms (``|phi_i|``) are escaped, except
+      in backtick spans, literal blocks (after ``::``, math included) and
+      doctest blocks, where reStructuredText reads no substitutions.
+    * A value without a docstring of its own (a dict in ``__all__``) does
+      not show the docstring of its type.
+    """
+    inherited = getattr(type(obj), "__doc__", None)
+    if what in ("data", "attribute") and isinstance(inherited, str) \
+            and lines == prepare_docstring(inherited):
+        lines[:] = []
+        return
+    literal = None          # indentation of the line that opened a literal block
+    doctest = False
+    for i, line in enumerate(lines):
+        indent = len(line) - len(line.lstrip())
+        if not line.strip():
+            doctest = False
+            continue
+        if literal is not None and indent > literal:
+            continue
+        literal = None
+        doctest = doctest or line.lstrip().startswith(">>>")
+        if doctest:
+            continue
+        lines[i] = _escape_bars(line)
+        if line.rstrip().endswith("::"):
+            literal = indent
+
+
+def setup(app):
+    app.connect("builder-inited", write_pages)
+    app.connect("source-read", insert_readme)
+    app.connect("autodoc-process-docstring", plain_text_math, priority=400)  # napoleon: 500
+    return {"version": "1", "parallel_read_safe": True, "parallel_write_safe": True}
