@@ -54,7 +54,7 @@ _BASE_COLOUR = "#b8c2d0"
 _UP_AXES = ("x", "y", "z")
 _MARKERS = "os^Dvp<>h*"
 _COLOURSCALE_STEPS = 65      # samples of a matplotlib colour map for plotly
-_EYE_DISTANCE = 2.0          # plotly's camera eye, in units of the scene box
+_EYE_DISTANCE = 1.8          # plotly's camera eye, in units of the scene box: the zoom
 
 
 def _camera_basis(camera, up):
@@ -318,10 +318,12 @@ def show(mesh, values=None, *, camera=DEFAULT_CAMERA, up="y", cmap="viridis",
     """An interactive 3-D view of a mesh: rotate, zoom, read values off a colour bar.
 
     A plotly figure with one ``Mesh3d`` trace (polygons fan-triangulated),
-    flat-shaded, seen through an orthographic camera placed as in
-    :func:`render`. It displays itself as the last expression of a Jupyter
-    or VS Code cell (or with ``fig.show()``), and ``fig.write_html(path)``
-    writes a self-contained page.
+    flat-shaded, seen from the direction :func:`render` looks from (in
+    perspective, so that rotating it feels natural). It displays itself as
+    the last expression of a Jupyter or VS Code cell, or with
+    ``fig.show()``; ``fig.show(renderer="plotly_mimetype+notebook")`` also
+    stores an HTML copy of the view in the notebook, which exported HTML
+    (nbconvert) shows. ``fig.write_html(path)`` writes a self-contained page.
 
     Parameters
     ----------
@@ -388,8 +390,7 @@ def show(mesh, values=None, *, camera=DEFAULT_CAMERA, up="y", cmap="viridis",
         scene={"aspectmode": "data", "xaxis": hidden, "yaxis": hidden, "zaxis": hidden,
                "camera": {"eye": _xyz(_EYE_DISTANCE * basis[2]),
                           "up": _xyz(basis[1]),
-                          "center": {"x": 0, "y": 0, "z": 0},
-                          "projection": {"type": "orthographic"}}})
+                          "center": {"x": 0, "y": 0, "z": 0}}})
     return fig
 
 
