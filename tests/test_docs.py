@@ -79,7 +79,7 @@ def site(tmp_path_factory):
     build = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q",
                             "-b", "html", "-d", str(scratch / "doctrees"), str(ROOT / "docs"),
                             str(out)],
-                           capture_output=True, text=True, cwd=ROOT)
+                           capture_output=True, text=True, cwd=ROOT, check=False)
     assert build.returncode == 0, f"the site does not build cleanly:\n{build.stderr}"
     return out
 
@@ -233,10 +233,10 @@ def test_plain_text_math_escapes_bars_outside_literals():
     assert lines == ["Norm \\|phi_i\\|^2 and ``|x|`` and :math:`|y|`.", "", "Example::", "",
                      "    a = |b|", "", "back \\|c\\|", ">>> abs(-1) | 0", "1", "",
                      "after \\|d\\|"]
-    inherited = [line for line in dict.__doc__.splitlines()]
-    data = list(dirac_site.prepare_docstring(dict.__doc__))
+    data = list(dirac_site.prepare_docstring(dict.__doc__))   # what autodoc finds for a dict
+    assert data
     dirac_site.plain_text_math(None, "data", "OPERATORS", {}, {}, data)
-    assert data == [] and inherited
+    assert data == []
     own = ["The operators by name."]
     dirac_site.plain_text_math(None, "data", "OPERATORS", {}, {}, own)
     assert own == ["The operators by name."]
@@ -297,8 +297,8 @@ def test_a_browser_displays_the_front_page_and_a_figure(site):
 def test_figure_page_from_a_notebook_and_its_committed_result(tmp_path, monkeypatch):
     (tmp_path / "notebooks").mkdir()
     (tmp_path / "figures").mkdir()
-    cells = [{"cell_type": "markdown", "source": ["# Figure 99: a test\n", "See [the report]"
-                                                   "(../figures/README.md)."]},
+    intro = ["# Figure 99: a test\n", "See [the report](../figures/README.md)."]
+    cells = [{"cell_type": "markdown", "source": intro},
              {"cell_type": "code", "source": "x = 1\nprint(f'```{x}```')"},
              {"cell_type": "raw", "source": "ignored"}]
     (tmp_path / "notebooks" / "fig99_test.ipynb").write_text(json.dumps({"cells": cells}))

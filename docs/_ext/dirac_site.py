@@ -136,14 +136,14 @@ def figure_page(notebook, pages):
     else:
         head.append(f"# {stem}")
     head.append("## The result at the paper's resolution")
-    if image.is_file():
-        head.append(f"![{stem}](../../figures/{image.name})")
+    if image.is_file():     # links as seen from the notebook, rewritten as every link is
+        head.append(rewrite_links(f"![{stem}](../figures/{image.name})", source, page, pages))
     if table.is_file():
         report = Report.load(table)
         setting = "fast" if report.saved_fast else "full"
+        numbers = rewrite_links(f"[{table.name}](../figures/{table.name})", source, page, pages)
         head.append(f"Status: **{report.status}** ({setting} setting). Image and table as "
-                    f"committed in `figures/` by `make figures`; the numbers: "
-                    f"[{table.name}](../../figures/{table.name}).")
+                    f"committed in `figures/` by `make figures`; the numbers: {numbers}.")
         head.append(report.table(title=False))
         record = json.loads(table.read_text()).get("environment")
         if record is not None:
