@@ -24,11 +24,13 @@ export MKL_NUM_THREADS ?= 1
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml
+# On Python 3.11 (the version of environment.yml) the versions that made the
+# committed figures are installed (constraints.txt); elsewhere the newest allowed.
+$(STAMP): pyproject.toml constraints.txt
 	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 10))' || \
 		{ echo "dirac needs Python >= 3.10; set PYTHON=/path/to/python3.x"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install -e '.[test,notebooks]'
+	$(BIN)/pip install $$($(BIN)/python -c 'import sys; print("-c constraints.txt" if sys.version_info[:2] == (3, 11) else "")') -e '.[test,notebooks]'
 	touch $@
 
 data: venv

@@ -320,5 +320,6 @@ def test_figure_page_from_a_notebook_and_its_committed_result(tmp_path, monkeypa
     assert parts[3].startswith("Status: **reproduced** (full setting).")
     assert rep.table(title=False) in text
     assert "| numpy | 2.4.6 |" in text and f"| git commit | {'c' * 40} |" in text
-    assert text.index("## The notebook") < text.index("````python\nx = 1\nprint(f'```{x}```')\n````")
+    fence = "````python\nx = 1\nprint(f'```{x}```')\n````"
+    assert text.index("## The notebook") < text.index(fence)
     assert "ignored" not in text

@@ -20,7 +20,6 @@ from packaging.requirements import Requirement
 from packaging.specifiers import SpecifierSet
 from packaging.utils import canonicalize_name
 from packaging.version import Version
-from test_packaging import read_environment
 
 import dirac
 from dirac import eigensolver
@@ -61,6 +60,42 @@ def test_licence_is_mit_and_declared():
     for name in ("Homepage", "Source", "Issues"):
         assert PROJECT["urls"][name].startswith("https://github.com/")
     assert PROJECT["urls"]["Paper"] == f"https://doi.org/{DOI}"
+
+
+def read_environment(text):
+    """Conda specs and pip lines under ``dependencies:`` of an environment.yml.
+
+    Parameters
+    ----------
+    text : str
+        The file's text, in the block style of ``conda env export``.
+
+    Returns
+    -------
+    conda, pip : list of str
+        The list items, pip's sub-list separately.
+    """
+    conda, pip = [], []
+    section, pip_indent = None, None
+    for raw in text.splitlines():
+        line = raw.split(" #")[0].rstrip()
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        indent = len(line) - len(line.lstrip())
+        item = line.strip()
+        if indent == 0:
+            section, pip_indent = item.split(":")[0], None
+        elif section != "dependencies" or not item.startswith("- "):
+            continue
+        elif pip_indent is not None and indent > pip_indent:
+            pip.append(item[2:].strip())
+        elif item == "- pip:":
+            pip_indent = indent
+        else:
+            pip_indent = None
+            conda.append(item[2:].strip())
+    return conda, pip
+
 
 
 def test_citation_cites_the_software_and_the_paper(yaml):

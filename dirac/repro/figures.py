@@ -28,6 +28,7 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
+from .environment import environment_table
 from .report import Report
 
 __all__ = ["EXPECTED", "notebooks", "run_notebook", "write_report", "main"]
@@ -121,7 +122,7 @@ def write_report(figures):
     found = {_key(p.stem): p for p in sorted(figures.glob("*.json"))}
     summary = ["| figure | status | claims held | what does not hold | run time |",
                "|---|---|---|---|---|"]
-    sections = []
+    sections, records = [], {}
     for key in EXPECTED:
         if key not in found:
             summary.append(f"| {key} | not yet | | no notebook | |")
@@ -131,6 +132,8 @@ def write_report(figures):
         except (KeyError, TypeError, ValueError):
             summary.append(f"| {key} | unreadable | | {found[key].name} is not a report | |")
             continue
+        if report.environment:
+            records[key] = report.environment
         held, total = report.tally()
         reason = "; ".join(report.reasons()).replace("|", "\\|")
         run = runtimes.get(found[key].stem)
@@ -155,8 +158,26 @@ def write_report(figures):
             "only when every claim it carries (every paper number and paper claim, and our "
             "own checks) is compared with a stated tolerance and holds; a paper number that "
             "cannot be compared caps it at *partly*.\n\n"
-            + "\n".join(summary) + "\n\n" + "\n".join(sections))
+            + "\n".join(summary) + "\n\n" + _environment_section(records)
+            + "\n".join(sections))
     (figures / "README.md").write_text(text)
+
+
+def _environment_section(records):
+    """The environment the figures were computed in, once ("" without records);
+    the figures whose record differs from the first one's are named."""
+    if not records:
+        return ""
+    first_key, first = next(iter(records.items()))
+    ignore = ("blas",)             # the loaded BLAS threads follow the environment variables
+    same = lambda r: all(r.get(k) == first.get(k) for k in set(r) | set(first)  # noqa: E731
+                         if k not in ignore)
+    others = [key for key, r in records.items() if not same(r)]
+    note = ("" if not others else
+            f" The record of {', '.join(others)} differs from that of {first_key} (see "
+            "their JSON files).")
+    return ("## The environment\n\nThe figures were computed with the following software "
+            f"(the record of {first_key}).{note}\n\n" + environment_table(first) + "\n\n")
 
 
 def main(argv=None):

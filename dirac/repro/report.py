@@ -47,6 +47,7 @@ import numpy as np
 
 from ..checks import check_int, check_mesh
 from ..metrics import mesh_quality
+from .environment import environment
 
 __all__ = ["Row", "Report", "fast", "figures_dir"]
 
@@ -189,6 +190,7 @@ class Report:
         self.digits = check_int("digits", digits, 1, 17)
         self.rows = []
         self.meshes = {}
+        self.environment = None         # the environment of a loaded file
         self.saved_fast = None          # the "fast" flag of a loaded file
 
     def add(self, quantity, paper, ours, tolerance=None, holds=None, note="", asserted=True,
@@ -382,10 +384,12 @@ class Report:
 
     def to_dict(self):
         """The JSON content (dict): figure, title, fast, status, claims held
-        and total, parameters, the input meshes' quality, rows."""
+        and total, parameters, the input meshes' quality, the environment
+        (:func:`dirac.repro.environment.environment`), rows."""
         held, total = self.tally()
         return {"figure": self.figure, "title": self.title, "fast": fast(),
                 "status": self.status, "claims": {"held": held, "total": total},
+                "environment": environment(),
                 "parameters": {k: _json_ready(v, self.digits) for k, v in self.parameters.items()},
                 "meshes": self.meshes,
                 "rows": [asdict(r) for r in self.rows]}
@@ -415,6 +419,7 @@ class Report:
         rep = cls(data["figure"], data.get("title", ""), data.get("parameters"))
         rep.rows = [Row(**row) for row in data["rows"]]
         rep.meshes = data.get("meshes", {})
+        rep.environment = data.get("environment")
         rep.saved_fast = data.get("fast")
         return rep
 

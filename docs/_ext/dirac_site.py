@@ -131,7 +131,8 @@ def figure_page(notebook, pages):
     table = ROOT / "figures" / f"{stem}.json"
     image = ROOT / "figures" / f"{stem}.png"
     head = []
-    if cells and cells[0]["cell_type"] == "markdown" and "".join(cells[0]["source"]).startswith("# "):
+    first = cells[0] if cells else None
+    if first and first["cell_type"] == "markdown" and "".join(first["source"]).startswith("# "):
         head.append(cell_text(cells.pop(0)))
     else:
         head.append(f"# {stem}")
