@@ -68,7 +68,7 @@ from .metrics import (
                         quasi_conformal_error,
                         weighted_correlation,
 )
-from .minimal import minimal_family
+from .minimal import MinimalSolution, minimal_family, minimal_surface
 from .operators import (
                         averaging_matrix,
                         dirac_operator,
@@ -108,7 +108,7 @@ __all__ = [
     # Thms 4.1, 4.2: spin transformations
     "spin_edge_vectors", "integrate_edges", "spin_transform", "SpinTransformation",
     # Appendix A: minimal surfaces
-    "minimal_family",
+    "minimal_surface", "minimal_family", "MinimalSolution",
     # Sec. 5.2: curvature painting and transfer
     "paint_curvature", "transfer_curvature", "transfer_curvature_iterative",
     # Secs. 5.3, 5.5: immersions, fairing, filtering

@@ -11,17 +11,26 @@
 * :func:`invariants`: the per-face quantities of an eigenfunction that are
   invariant under rigid motions or isometries (Thm 5.2, Fig. 14), the
   features of :func:`dirac_signature`.
+* :func:`correspondence` and :func:`region_labels`: point-to-point matching
+  by nearest neighbour in descriptor space and its evaluation against a
+  known correspondence (Fig. 12).
+* :func:`oscillation`: how far a per-face function (e.g. the magnitude of an
+  eigenfunction, Figs. 6, 11) is from smooth, on the face graph.
 """
 
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as sla
+from scipy.spatial import cKDTree
 
 from . import quaternion as Q
 from .checks import check_array, check_int, check_mesh
 from .spectra import canonicalize
 
-__all__ = ["Invariants", "invariants", "kernel_signature", "wks", "dirac_signature"]
+__all__ = ["Invariants", "invariants", "kernel_signature", "wks", "dirac_signature",
+           "Correspondence", "correspondence", "region_labels", "oscillation"]
 
 
 @dataclass(frozen=True)
@@ -208,3 +217,166 @@ def dirac_signature(mesh, spectrum, *, n_energies=100, variance=6.0,
     return np.concatenate([kernel_signature(spectrum.values, table[c].T,
                                             n_energies=n_energies, variance=variance)
                             for c in channels], axis=1)
+
+
+# ----------------------------------------------------------------------
+# evaluating a correspondence (Fig. 12)
+def region_labels(points, centres, *, radius=None):
+    """Label each point by its nearest centre, e.g. the bump it belongs to.
+
+    Parameters
+    ----------
+    points : (n, d) array_like
+    centres : (c, d) array_like
+    radius : float, optional
+        Points farther than this from every centre get the label -1 (not
+        evaluated, :func:`correspondence`).
+
+    Returns
+    -------
+    (n,) int array
+        Index of the nearest centre (the first among equals), or -1.
+    """
+    points = check_array("points", points, (None, None))
+    centres = check_array("centres", centres, (None, points.shape[1]),
+                          what="one row per centre, as many columns as points")
+    if centres.shape[0] == 0:
+        raise ValueError("need at least one centre")
+    distance, label = cKDTree(centres).query(points)
+    if radius is not None:
+        if not radius > 0:
+            raise ValueError(f"radius must be positive, got {radius!r}")
+        label = np.where(distance <= radius, label, -1)
+    return label.astype(int)
+
+
+@dataclass(frozen=True)
+class Correspondence:
+    """A point-to-point matching and how good it is (:func:`correspondence`).
+
+    Attributes
+    ----------
+    match : (q,) int array
+        For each query element, the index of its nearest reference element
+        in descriptor space.
+    correct : float
+        Fraction of the evaluated query elements (label >= 0) matched to a
+        reference element with the same label (the right bump).
+    error : float
+        Mean distance between the matched reference position and the true
+        one, over the evaluated query elements (units of the positions).
+    """
+
+    match: np.ndarray
+    correct: float
+    error: float
+
+
+def correspondence(query, reference, *, query_labels, reference_labels, true_positions,
+                   reference_positions):
+    """Match descriptors by nearest neighbour and score the matching (Fig. 12).
+
+    Every query element (a vertex or face of one mesh, described by a row of
+    ``query``) is matched to the reference element with the nearest
+    descriptor (Euclidean distance, a k-d tree). The matching is scored on
+    the query elements with a label >= 0: the fraction matched into the
+    region of the same label, and the mean distance from the matched
+    reference position to the true position of the query element.
+
+    Parameters
+    ----------
+    query : (q, d) array_like
+        Descriptors of the query elements, e.g. :func:`dirac_signature`.
+    reference : (r, d) array_like
+        Descriptors of the reference elements, same columns.
+    query_labels : (q,) array_like of int
+        Region of each query element (:func:`region_labels`), -1 for those
+        not evaluated.
+    reference_labels : (r,) array_like of int
+        Region of each reference element.
+    true_positions : (q, p) array_like
+        Where each query element truly lies, in the reference's frame.
+    reference_positions : (r, p) array_like
+        Positions of the reference elements.
+
+    Returns
+    -------
+    Correspondence
+
+    Raises
+    ------
+    ValueError
+        For mismatched shapes, or no query element with a label >= 0.
+    """
+    query = check_array("query", query, (None, None))
+    reference = check_array("reference", reference, (None, query.shape[1]),
+                            what="descriptors with as many columns as the query's")
+    q_labels = np.asarray(query_labels)
+    r_labels = np.asarray(reference_labels)
+    if q_labels.shape != (query.shape[0],) or r_labels.shape != (reference.shape[0],) \
+            or not (np.issubdtype(q_labels.dtype, np.integer)
+                    and np.issubdtype(r_labels.dtype, np.integer)):
+        raise ValueError(f"query_labels and reference_labels must be integer arrays of "
+                         f"lengths {query.shape[0]} and {reference.shape[0]}, got shapes "
+                         f"{q_labels.shape} and {r_labels.shape}")
+    truth = check_array("true_positions", true_positions, (query.shape[0], None),
+                        what="one position per query element")
+    where = check_array("reference_positions", reference_positions,
+                        (reference.shape[0], truth.shape[1]),
+                        what="one position per reference element, as true_positions")
+    evaluated = q_labels >= 0
+    if not evaluated.any():
+        raise ValueError("no query element has a label >= 0: nothing to evaluate")
+    match = cKDTree(reference).query(query)[1]
+    picked = match[evaluated]
+    correct = r_labels[picked] == q_labels[evaluated]
+    error = np.linalg.norm(where[picked] - truth[evaluated], axis=1)
+    return Correspondence(match=match, correct=float(correct.mean()),
+                          error=float(error.mean()))
+
+
+# ----------------------------------------------------------------------
+# smoothness of per-face functions (Figs. 6, 11)
+def oscillation(mesh, values):
+    """How much per-face values oscillate from face to face, from 0 to 1.
+
+    The Rayleigh quotient of the face graph's Laplacian (the faces sharing
+    an interior edge are neighbours, every edge of weight 1) over its
+    largest eigenvalue, the quotient of the most alternating function:
+
+        sum_(i~j) (f_i - f_j)^2 / (lambda_max sum_i f_i^2).
+
+    On a chain of spacing h, a wave of wavelength L scores about
+    ``sin^2(pi h / L)``: a smooth function (L of many faces) scores near 0,
+    a function alternating from face to face (a "checkerboard", the
+    spurious modes of the face problem, Sec. 4.3) near 1.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    values : (m,) or (k, m) array_like
+        One value per face (e.g. |phi| of an eigenfunction), or k such rows.
+
+    Returns
+    -------
+    float or (k,) float array
+    """
+    check_mesh(mesh)
+    f = check_array("values", values, (..., mesh.n_faces), what="one value per face")
+    if f.ndim > 2:
+        raise ValueError(f"values must be (m,) or (k, m), got shape {f.shape}")
+    i, j = mesh.dual_faces.T
+    m = mesh.n_faces
+    adjacency = sp.coo_matrix((np.ones(i.size), (i, j)), shape=(m, m))
+    adjacency = (adjacency + adjacency.T).tocsr()
+    laplacian = sp.diags(np.asarray(adjacency.sum(axis=1)).ravel()) - adjacency
+    if m <= 2:
+        top = np.linalg.eigvalsh(laplacian.toarray()).max()
+    else:
+        top = sla.eigsh(laplacian.tocsc().astype(float), 1, which="LA",
+                        return_eigenvectors=False, v0=np.ones(m) + np.arange(m) % 2)[0]
+    rows = np.atleast_2d(f)
+    energy = np.sum((rows[:, i] - rows[:, j]) ** 2, axis=1)
+    norm = np.sum(rows ** 2, axis=1)
+    score = energy / (max(top, 1e-300) * np.where(norm > 0, norm, 1.0))
+    return float(score[0]) if f.ndim == 1 else score

@@ -15,10 +15,17 @@ the radii or sizes passed in (the unit sphere has radius 1).
 :func:`noisy_sphere`        icosphere with radial noise
 :func:`flipped_icosphere`   icosphere with flipped edges (Sec. 5.4 inset)
 :func:`torus`               round or figure-eight torus (Figs. 2, 5)
-:func:`folded_plane`        square grid folded isometrically (Figs. 6, 11)
+:func:`folded_plane`        square grid folded isometrically along grid lines
+:func:`poisson_patch`       irregular Delaunay disk whose chords are chains
+                            of edges (Figs. 6, 11)
+:func:`fold`                isometric folding of a flat mesh along such
+                            chords (Figs. 6, 11)
+:func:`spherical_cap`       irregular triangulation of a spherical cap
+                            (Fig. 3)
 :func:`catenoid_patch`      disk on the catenoid (Fig. 3)
 :func:`helicoid_patch`      its conjugate piece of the helicoid (Fig. 3)
-:func:`bumpy_plane`         square with an outward and an inward bump (Fig. 12)
+:func:`bumpy_plane`         square with an outward and an inward bump,
+                            optionally bent (Figs. 3, 12)
 ==========================  ==============================================
 """
 
@@ -26,15 +33,15 @@ import numbers
 
 import igl
 import numpy as np
-from scipy.spatial import ConvexHull, cKDTree
+from scipy.spatial import ConvexHull, Delaunay, cKDTree
 
-from .checks import check_int, check_mesh
+from .checks import check_int, check_mesh, check_number
 from .mesh import Mesh
 
 __all__ = [
     "icosphere", "uv_sphere", "random_sphere", "noisy_sphere",
-    "flipped_icosphere", "invert", "torus", "folded_plane", "catenoid_patch",
-    "helicoid_patch", "bumpy_plane", "poisson_disk",
+    "flipped_icosphere", "invert", "torus", "folded_plane", "poisson_patch", "fold",
+    "spherical_cap", "catenoid_patch", "helicoid_patch", "bumpy_plane", "poisson_disk",
 ]
 
 
@@ -472,6 +479,229 @@ def folded_plane(n=17, folds=2, angle=(np.pi / 2, -np.pi / 3), size=1.0):
     return Mesh(V, F)
 
 
+def _chords(lines):
+    """Validated chords ``(distance, angle)`` of the unit disk as arrays
+    (distance (c,), unit normal u (c, 2), unit direction w (c, 2))."""
+    lines = np.asarray(lines, dtype=float).reshape(-1, 2) if len(lines) else np.zeros((0, 2))
+    if not np.all(np.isfinite(lines)):
+        raise ValueError(f"lines must be finite (distance, angle) pairs, got {lines.tolist()}")
+    c, a = lines.T
+    if np.any((c <= 0) | (c >= 1)):
+        raise ValueError("each line's distance from the centre must be in (0, 1) (a chord "
+                         f"of the unit disk, the centre on its fixed side), got {c.tolist()}")
+    u = np.stack([np.cos(a), np.sin(a)], axis=1)
+    return c, u, np.stack([-u[:, 1], u[:, 0]], axis=1)
+
+
+def poisson_patch(spacing=0.1, lines=(), seed=None, oversample=30):
+    """Irregular Delaunay triangulation of the unit disk (Figs. 6, 11).
+
+    Vertices: points on the unit circle and on the chords ``lines``, evenly
+    spaced at most 1.2 ``spacing`` apart, and random points (uniform
+    candidates thinned by dart throwing, :func:`poisson_disk`) at least
+    ``spacing`` from every other vertex; faces: their Delaunay triangulation.
+    Each chord is a chain of mesh edges: a point at least ``spacing`` from
+    both ends of a chord segment of length h < sqrt(2) spacing lies outside
+    the circle on that segment as diameter, so the segment is a Gabriel edge,
+    hence a Delaunay edge (checked). A mesh to fold along its chords
+    (:func:`fold`) without moving any face out of shape. The faces do not
+    form a bipartite graph (interior vertices of odd valence close odd
+    cycles of faces), unlike those of a triangulated grid.
+
+    Parameters
+    ----------
+    spacing : float, in (0, 0.5]
+        Smallest distance between vertices (the disk has radius 1); about
+        2.2 / spacing^2 vertices and twice as many faces.
+    lines : sequence of (distance, angle)
+        Chords ``{x : x . (cos angle, sin angle) = distance}`` with distance
+        in (0, 1); they must not meet inside the disk nor come closer than
+        ``spacing`` to each other.
+    seed : int or numpy.random.Generator, optional
+        Seed for the random points.
+    oversample : int, >= 1
+        Random candidates per expected vertex.
+
+    Returns
+    -------
+    Mesh
+        Open triangle mesh (a disk) in the plane z = 0, normals +z; the
+        vertices on the circle come first (counter-clockwise), then those of
+        each chord in turn, then the random ones.
+
+    Raises
+    ------
+    ValueError
+        For a spacing out of range, chords that meet or crowd each other.
+    """
+    spacing = check_number("spacing", spacing, 0.0, 0.5, closed=(False, True))
+    oversample = check_int("oversample", oversample, 1)
+    c, u, w = _chords(lines)
+    step = 1.2 * spacing
+    half = np.sqrt(1 - c ** 2)
+    chords = [ci * ui + np.linspace(-h, h, int(np.ceil(2 * h / step)) + 1)[:, None] * wi
+              for ci, ui, wi, h in zip(c, u, w, half)]
+    ends = np.mod(np.concatenate([np.arctan2(p[[0, -1], 1], p[[0, -1], 0]) for p in chords]
+                                 or [[0.0]]), 2 * np.pi)
+    ends = np.sort(ends)
+    gaps = np.diff(np.append(ends, ends[0] + 2 * np.pi))
+    counts = np.maximum(np.ceil(gaps / step).astype(int), 1)
+    t = np.concatenate([e + g * np.arange(k) / k for e, g, k in zip(ends, gaps, counts)])
+    circle = np.stack([np.cos(t), np.sin(t)], axis=1)
+    if chords:
+        circle = circle[cKDTree(np.vstack(chords)).query(circle)[0] > 1e-9 * spacing]
+    for i, j in zip(*np.triu_indices(len(chords), 1)):
+        if cKDTree(chords[i]).query(chords[j])[0].min() < spacing or \
+                _segments_cross(chords[i][[0, -1]], chords[j][[0, -1]]):
+            raise ValueError(f"lines {i} and {j} meet or come closer than the spacing "
+                             f"{spacing:g} inside the disk; move them apart")
+    fixed = np.vstack([circle, *chords])
+    rng = np.random.default_rng(seed)
+    candidates = rng.uniform(-1.0, 1.0, (int(oversample / spacing ** 2), 2))
+    candidates = candidates[np.sum(candidates ** 2, axis=1) < 1.0]
+    candidates = candidates[cKDTree(fixed).query(candidates)[0] > spacing]
+    P = np.vstack([fixed, candidates[poisson_disk(candidates, spacing)]])
+    F = Delaunay(P).simplices
+    d1, d2 = P[F[:, 1]] - P[F[:, 0]], P[F[:, 2]] - P[F[:, 0]]
+    clockwise = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0] < 0
+    F[clockwise] = F[clockwise, ::-1]
+    mesh = Mesh(np.column_stack([P, np.zeros(len(P))]), F)
+    _beyond(mesh, c, u)          # every chord a chain of edges
+    return mesh
+
+
+def _segments_cross(p, q):
+    """Whether the open segments p (2, 2) and q (2, 2) intersect."""
+    def side(a, b, x):
+        return np.sign((b[0] - a[0]) * (x[1] - a[1]) - (b[1] - a[1]) * (x[0] - a[0]))
+    return (side(*p, q[0]) * side(*p, q[1]) < 0) and (side(*q, p[0]) * side(*q, p[1]) < 0)
+
+
+def _beyond(mesh, c, u):
+    """Vertex masks (c, n) of the sides beyond each line (x . u > c) of a
+    flat mesh; ValueError if a face has vertices strictly on both sides."""
+    offset = mesh.vertices[:, :2] @ u.T - c                       # (n, c)
+    tol = 1e-9 * np.abs(mesh.vertices).max()
+    side = np.where(offset > tol, 1, np.where(offset < -tol, -1, 0))
+    F = mesh.triangles
+    for k in range(c.size):
+        s = side[F, k]
+        cut = np.flatnonzero((s.max(axis=1) > 0) & (s.min(axis=1) < 0))
+        if cut.size:
+            raise ValueError(f"line {k} cuts through faces {cut[:5].tolist()} ({cut.size} in "
+                             "all): a fold line must be a chain of mesh edges, e.g. the "
+                             "lines of poisson_patch(lines=...)")
+    return (side > 0).T
+
+
+def fold(mesh, lines, angles):
+    """Fold a flat mesh isometrically along lines made of its edges (Figs. 6, 11).
+
+    The part beyond each line ``{x : x . (cos a, sin a) = distance}`` (the
+    side away from the origin) turns rigidly about the line by its fold
+    angle, positive angles lifting it towards +z, the side the normals point
+    to (the fold's edges then bend by -angle). Folds whose parts are nested
+    are applied innermost first, each about its line in the plane, so every
+    face moves rigidly and every edge keeps its length to round-off: the
+    edge-length preserving deformation of Thm 4.3. Unlike mapping the
+    vertices onto a curved surface, which changes the edge lengths, and
+    unlike folds along the grid lines of :func:`folded_plane`, the lines may
+    run at any angle across an irregular mesh (:func:`poisson_patch`).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        A mesh in the plane z = 0 with every line a chain of its edges.
+    lines : sequence of (distance, angle)
+        As in :func:`poisson_patch` (distance > 0: the origin stays fixed).
+    angles : float or sequence of float, radians
+        Fold angle of each line, in (-pi, pi); a float is used for all.
+
+    Returns
+    -------
+    Mesh
+        Same faces, folded vertices.
+
+    Raises
+    ------
+    ValueError
+        For a mesh off the plane z = 0, a line that cuts through faces, lines
+        whose parts beyond overlap without nesting (they cross in the mesh),
+        or angles of the wrong number or range.
+    """
+    check_mesh(mesh)
+    c, u, w = _chords(lines)
+    angles = np.broadcast_to(np.asarray(angles, dtype=float), c.shape)
+    if not np.all(np.abs(angles) < np.pi):
+        raise ValueError(f"angles must be in (-pi, pi), got {angles.tolist()}")
+    V = mesh.vertices.copy()
+    if np.abs(V[:, 2]).max() > 1e-12 * np.abs(V).max():
+        raise ValueError("fold needs a flat mesh in the plane z = 0")
+    beyond = _beyond(mesh, c, u)
+    overlap = (beyond.astype(int) @ beyond.T.astype(int))
+    size = beyond.sum(axis=1)
+    tangled = (overlap > 0) & (overlap < np.minimum(size[:, None], size[None, :]))
+    if np.any(tangled):
+        i, j = np.argwhere(tangled)[0]
+        raise ValueError(f"lines {i} and {j} cross inside the mesh; fold lines must not meet")
+    for k in np.argsort(size, kind="stable"):
+        axis_point = np.append(c[k] * u[k], 0.0)
+        d = V[beyond[k]] - axis_point
+        along_u, along_w, up = d @ np.append(u[k], 0.0), d @ np.append(w[k], 0.0), d[:, 2]
+        cos, sin = np.cos(angles[k]), np.sin(angles[k])
+        V[beyond[k]] = (axis_point + along_w[:, None] * np.append(w[k], 0.0)
+                        + (cos * along_u - sin * up)[:, None] * np.append(u[k], 0.0)
+                        + (sin * along_u + cos * up)[:, None] * np.array([0.0, 0.0, 1.0]))
+    return mesh.with_vertices(V)
+
+
+def spherical_cap(spacing=0.1, angle=np.pi / 3, seed=None):
+    """Irregular triangulation of a cap of the unit sphere (Fig. 3).
+
+    :func:`poisson_patch` (no lines) mapped to the sphere by the azimuthal
+    equidistant map: the point at radius r and azimuth t of the unit disk
+    goes to polar angle ``r * angle`` and azimuth t. A net that is not
+    minimal (H_i > 0 on the faces off the boundary, about A_i): an input of
+    :func:`dirac.minimal_surface`. The faces are the disk's Delaunay
+    triangles, not the sphere's, so a few edges bend slightly inward.
+
+    Parameters
+    ----------
+    spacing : float
+        Vertex spacing of the disk (on the sphere: up to ``angle`` times it).
+    angle : float, in (0, pi)
+        Angular radius of the cap (pi / 2: a hemisphere).
+    seed : int or numpy.random.Generator, optional
+
+    Returns
+    -------
+    Mesh
+        Open triangle mesh on the unit sphere around the pole (0, 0, 1),
+        normals outward (away from the centre).
+    """
+    angle = check_number("angle", angle, 0.0, np.pi, closed=(False, False))
+    disk = poisson_patch(spacing, seed=seed)
+    x, y = disk.vertices[:, :2].T
+    polar, azimuth = angle * np.hypot(x, y), np.arctan2(y, x)
+    V = np.stack([np.sin(polar) * np.cos(azimuth), np.sin(polar) * np.sin(azimuth),
+                  np.cos(polar)], axis=1)
+    return disk.with_vertices(V)
+
+
+def _bent(V, angle, half_width):
+    """Points (x, y, h) of a height field over the plane, the plane bent about
+    the y axis: the strip |x| <= half_width onto a cylinder arc of total angle
+    2 angle, the rest turned rigidly with it; h along the new normal."""
+    x, y, h = V.T
+    radius = half_width / angle
+    s = np.clip(x, -half_width, half_width)
+    t = s / radius
+    beyond = x - s
+    along = radius * np.sin(t) + beyond * np.cos(t) - h * np.sin(t)
+    up = radius * (1 - np.cos(t)) + beyond * np.sin(t) + h * np.cos(t)
+    return np.stack([along, y, up], axis=1)
+
+
 def _conformal_domain(n_u, n_v, u_max, v_max):
     """Grid (u, v) on [-u_max, u_max] x [-v_max, v_max] with its faces,
     counter-clockwise in the (v, u) plane."""
@@ -549,14 +779,27 @@ def helicoid_patch(n_u=21, n_v=41, u_max=1.0, v_max=0.75 * np.pi):
 
 
 def bumpy_plane(n=33, size=2.0, amplitude=0.3, width=0.2, jitter=0.0,
-                seed=None, rotation=None):
+                seed=None, rotation=None, centre=None, bend=0.0):
     """Square height field with one outward and one inward Gaussian bump.
 
     z = amplitude (g(p - c) - g(p + c)) over [-size/2, size/2]^2, with
-    g(p) = exp(-|p|^2 / (2 width^2)) and c = (size/4, 0): the bumps are
-    mirror images, intrinsically alike but of opposite mean curvature with
+    g(p) = exp(-|p|^2 / (2 width^2)) and c = (size/4, 0) by default: the
+    bumps are mirror images, intrinsically alike (p -> -p is an isometry,
+    since z and -z have the same metric) but of opposite mean curvature with
     the normals pointing to +z (Fig. 12). A second, differently meshed copy
     of the same surface comes from another ``n`` or ``jitter``/``seed``.
+
+    Unbent, the surface is symmetric under the point reflection
+    x -> -x, which swaps the bumps; a descriptor that cannot see the
+    orientation of space cannot tell them apart there. ``bend`` removes every
+    Euclidean symmetry that swaps them while keeping the intrinsic one: the
+    halves x > w and x < -w (w = size / 20) turn rigidly about the y axis,
+    each by ``bend``, joined by a cylindrical strip |x| <= w, the points
+    moved along the strip's normal by their height. The halves keep their
+    shape exactly; only the strip is bent, where the bumps have decayed to
+    ``exp(-(|c_x| - w)^2 / (2 width^2))`` of their height, so the two bumps
+    stay isometric up to the strip's curvature (bend / w) times that
+    height. With ``centre`` off the x axis the mirror y -> -y goes too.
 
     Parameters
     ----------
@@ -576,26 +819,38 @@ def bumpy_plane(n=33, size=2.0, amplitude=0.3, width=0.2, jitter=0.0,
         Seed for the jitter.
     rotation : (3, 3) array_like, optional
         Rotation matrix applied to the vertices at the end.
+    centre : (2,) array_like, optional
+        Centre c of the outward bump (the inward one is at -c); default
+        (size / 4, 0).
+    bend : float, in (-pi/2, pi/2)
+        Angle (radians) by which each half turns about the y axis, upwards
+        (towards the normals) for positive values: a valley; 0 keeps the
+        square flat.
 
     Returns
     -------
     Mesh
         Open triangle mesh with n^2 vertices and 2 (n-1)^2 faces, normals
-        towards +z before the rotation.
+        towards +z before the bend and the rotation.
     """
     n = check_int("n", n, 2)
     if not 0 <= jitter < 0.25:
         raise ValueError(f"jitter must be in [0, 1/4), got {jitter!r}")
+    bend = check_number("bend", bend, -np.pi / 2, np.pi / 2, closed=(False, False))
+    c = np.array([size / 4, 0.0]) if centre is None else np.asarray(centre, dtype=float)
+    if c.shape != (2,) or not np.all(np.isfinite(c)):
+        raise ValueError(f"centre must be a finite (2,) point, got {centre!r}")
     P, F = igl.triangulated_grid(n, n)
     P = (P - 0.5) * size
     column, row = np.arange(n * n) % n, np.arange(n * n) // n
     inner = (column > 0) & (column < n - 1) & (row > 0) & (row < n - 1)
     offset = np.random.default_rng(seed).uniform(-jitter, jitter, (inner.sum(), 2))
     P[inner] += offset * size / (n - 1)
-    c = np.array([size / 4, 0.0])
     outward = np.exp(-np.sum((P - c) ** 2, axis=1) / (2 * width ** 2))
     inward = np.exp(-np.sum((P + c) ** 2, axis=1) / (2 * width ** 2))
     V = np.column_stack([P, amplitude * (outward - inward)])
+    if bend:
+        V = _bent(V, bend, size / 20)
     if rotation is not None:
         Q = np.asarray(rotation, dtype=float)
         if Q.shape != (3, 3) or not np.allclose(Q @ Q.T, np.eye(3), atol=1e-9) \

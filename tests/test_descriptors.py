@@ -124,3 +124,63 @@ def test_invariants_under_rigid_motion():
         assert np.allclose(getattr(ia, name), getattr(ib, name), atol=1e-6)
     assert ia.norm.shape == (2, m.n_faces)
     assert np.abs(a[..., 1] - b[..., 1]).max() > 0.1
+
+
+# ----------------------------------------------------------------------
+# correspondence evaluation (Fig. 12)
+def test_region_labels_nearest_centre_and_radius():
+    P = np.array([[0.0, 0.0], [0.9, 0.0], [-1.1, 0.0], [3.0, 0.0]])
+    centres = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    np.testing.assert_array_equal(ds.region_labels(P, centres), [0, 0, 1, 0])
+    np.testing.assert_array_equal(ds.region_labels(P, centres, radius=0.5), [-1, 0, 1, -1])
+    with pytest.raises(ValueError, match="radius"):
+        ds.region_labels(P, centres, radius=0.0)
+    with pytest.raises(ValueError, match="centres"):
+        ds.region_labels(P, np.zeros((1, 3)))
+
+
+def test_correspondence_scores_a_known_matching():
+    """Reference: 4 points on a line with descriptors equal to their x; the
+    query descriptors are chosen so that the matching is 0 -> 0, 1 -> 3,
+    2 -> 2 (1 goes to the wrong region)."""
+    ref_pos = np.array([[0.0, 0], [1, 0], [10, 0], [11, 0]])
+    ref_desc = ref_pos[:, :1]
+    ref_labels = np.array([0, 0, 1, 1])
+    q_desc = np.array([[0.1], [10.9], [9.6], [5.0]])
+    q_true = np.array([[0.0, 0], [1, 0], [10, 0], [5, 0]])
+    q_labels = np.array([0, 0, 1, -1])                   # the last one is not scored
+    c = ds.correspondence(q_desc, ref_desc, query_labels=q_labels, reference_labels=ref_labels,
+                          true_positions=q_true, reference_positions=ref_pos)
+    np.testing.assert_array_equal(c.match, [0, 3, 2, 1])
+    assert c.correct == pytest.approx(2 / 3)
+    assert c.error == pytest.approx((0 + 10 + 0) / 3)
+    with pytest.raises(ValueError, match="nothing to evaluate"):
+        ds.correspondence(q_desc, ref_desc, query_labels=-np.ones(4, int),
+                          reference_labels=ref_labels, true_positions=q_true,
+                          reference_positions=ref_pos)
+    with pytest.raises(ValueError, match="columns"):
+        ds.correspondence(q_desc, np.zeros((4, 2)), query_labels=q_labels,
+                          reference_labels=ref_labels, true_positions=q_true,
+                          reference_positions=ref_pos)
+    with pytest.raises(ValueError, match="integer"):
+        ds.correspondence(q_desc, ref_desc, query_labels=q_labels * 1.0,
+                          reference_labels=ref_labels, true_positions=q_true,
+                          reference_positions=ref_pos)
+
+
+def test_oscillation_of_smooth_random_and_alternating_values():
+    grid = shapes.folded_plane(17, folds=0)               # bipartite face graph
+    sign = np.where(np.arange(grid.n_faces) % 2 == 0, 1.0, -1.0)   # the two triangle kinds
+    i, j = grid.dual_faces.T
+    assert np.all(sign[i] != sign[j])                     # neighbours alternate
+    assert ds.oscillation(grid, sign) > 0.9               # the most oscillating function
+    x = grid.face_centroids[:, 0]
+    smooth = np.cos(np.pi * x)                            # wavelength 2, 32 faces across
+    assert ds.oscillation(grid, smooth) < 0.02
+    assert ds.oscillation(grid, np.ones(grid.n_faces)) == 0.0
+    rows = ds.oscillation(grid, np.stack([smooth, sign]))
+    assert rows.shape == (2,) and rows[0] < rows[1]
+    noise = np.random.default_rng(0).random(grid.n_faces)
+    assert 0.05 < ds.oscillation(grid, noise) < 0.3
+    with pytest.raises(ValueError, match="one value per face"):
+        ds.oscillation(grid, np.ones(3))

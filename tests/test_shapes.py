@@ -250,6 +250,124 @@ def test_folded_plane_defaults_and_flat_cases():
         assert np.all(m.face_normals[:, 2] > 0)
 
 
+LINES = [(0.6, 0.2), (0.6, 2.3), (0.6, 4.4)]
+
+
+def interior_valence(mesh):
+    """Number of faces around each vertex that is not on the boundary."""
+    count = np.bincount(mesh.triangles.ravel(), minlength=mesh.n_vertices)
+    inner = np.setdiff1d(np.arange(mesh.n_vertices), mesh.boundary_edges.ravel())
+    return count[inner]
+
+
+def test_poisson_patch_is_a_spaced_delaunay_disk_with_chords_of_edges():
+    spacing = 0.1
+    m = shapes.poisson_patch(spacing, LINES, seed=3)
+    assert m.n_boundary_loops == 1 and m.genus == 0 and m.is_simply_connected
+    assert np.all(m.vertices[:, 2] == 0) and np.all(m.face_normals[:, 2] > 0)
+    np.testing.assert_allclose(m.total_area, np.pi, rtol=0.05)     # inscribed in the disk
+    a, b = m.boundary_edges.T
+    np.testing.assert_allclose(np.linalg.norm(m.vertices[np.unique(a), :2], axis=1), 1.0)
+    # the dart throwing keeps every vertex spacing apart, except along the
+    # chords and the circle, whose points are at most 1.2 spacing apart
+    assert all_edge_lengths(m).min() > 0.5 * spacing
+    assert 1.8 / spacing ** 2 < m.n_vertices < 2.6 / spacing ** 2
+    # not bipartite: an interior vertex of odd valence closes an odd cycle of faces
+    assert np.any(interior_valence(m) % 2 == 1)
+    assert np.all(interior_valence(shapes.folded_plane(9, folds=0)) % 2 == 0)
+    # Delaunay: no vertex inside the circumcircle of a face
+    P = m.vertices[:, :2]
+    T = m.triangles
+    A, B, C = P[T[:, 0]], P[T[:, 1]], P[T[:, 2]]
+    d = 2 * (A[:, 0] * (B[:, 1] - C[:, 1]) + B[:, 0] * (C[:, 1] - A[:, 1])
+             + C[:, 0] * (A[:, 1] - B[:, 1]))
+    ux = (np.sum(A ** 2, 1) * (B[:, 1] - C[:, 1]) + np.sum(B ** 2, 1) * (C[:, 1] - A[:, 1])
+          + np.sum(C ** 2, 1) * (A[:, 1] - B[:, 1])) / d
+    uy = (np.sum(A ** 2, 1) * (C[:, 0] - B[:, 0]) + np.sum(B ** 2, 1) * (A[:, 0] - C[:, 0])
+          + np.sum(C ** 2, 1) * (B[:, 0] - A[:, 0])) / d
+    centre = np.stack([ux, uy], axis=1)
+    radius = np.linalg.norm(A - centre, axis=1)
+    inside = np.linalg.norm(P[None, :, :] - centre[:, None, :], axis=2) < radius[:, None] - 1e-9
+    assert not inside.any()
+    # each chord is a chain of edges: no face has vertices on both sides
+    for c, angle in LINES:
+        side = P @ [np.cos(angle), np.sin(angle)] - c
+        s = np.where(np.abs(side) < 1e-9, 0, np.sign(side))[T]
+        assert not np.any((s.max(axis=1) > 0) & (s.min(axis=1) < 0))
+        assert np.sum(np.abs(side) < 1e-9) >= 2 * np.sqrt(1 - c * c) / (1.2 * spacing)
+
+
+def test_poisson_patch_rejects_crossing_lines_and_bad_spacing():
+    with pytest.raises(ValueError, match="lines 0 and 1"):
+        shapes.poisson_patch(0.1, [(0.35, 0.3), (0.45, 2.2)], seed=0)
+    with pytest.raises(ValueError, match="distance"):
+        shapes.poisson_patch(0.1, [(1.2, 0.0)])
+    with pytest.raises(ValueError, match="spacing"):
+        shapes.poisson_patch(0.0)
+
+
+def test_fold_is_isometric_to_round_off_and_bends_only_the_lines():
+    flat = shapes.poisson_patch(0.1, LINES, seed=1)
+    angles = [np.pi / 3, -np.pi / 4, 0.4 * np.pi]
+    folded = shapes.fold(flat, LINES, angles)
+    np.testing.assert_array_equal(folded.faces, flat.faces)
+    change = np.abs(all_edge_lengths(folded) - all_edge_lengths(flat))
+    assert change.max() < 1e-14                                    # round-off
+    np.testing.assert_allclose(folded.face_areas, flat.face_areas, rtol=1e-13)
+    # each fold bends exactly the edges on its line, by minus its angle
+    theta = folded.bending_angles
+    a, b = flat.dual_edge_vertices.T
+    P = flat.vertices[:, :2]
+    for (c, angle), t in zip(LINES, angles):
+        u = np.array([np.cos(angle), np.sin(angle)])
+        on = (np.abs(P[a] @ u - c) < 1e-9) & (np.abs(P[b] @ u - c) < 1e-9)
+        assert on.sum() > 5
+        np.testing.assert_allclose(theta[on], -t, atol=1e-12)
+    bent = np.abs(theta) > 1e-12
+    on_any = np.zeros_like(bent)
+    for c, angle in LINES:
+        u = np.array([np.cos(angle), np.sin(angle)])
+        on_any |= (np.abs(P[a] @ u - c) < 1e-9) & (np.abs(P[b] @ u - c) < 1e-9)
+    np.testing.assert_array_equal(bent, on_any)
+    # not a fold along grid lines: the three fold directions differ
+    s = np.linalg.svd(folded.vertices - folded.vertices.mean(axis=0), compute_uv=False)
+    assert s[2] > 0.1 * s[0]
+    # the grid of folded_plane folded by fold along the same grid line agrees
+    grid = shapes.folded_plane(9, folds=0)
+    np.testing.assert_allclose(shapes.fold(grid, [(0.25, 0.0)], 0.7).vertices,
+                               shapes.folded_plane(9, folds=3, angle=[0, 0, 0.7]).vertices,
+                               atol=1e-14)
+
+
+def test_fold_nested_lines_and_bad_input():
+    flat = shapes.poisson_patch(0.1, [(0.2, 0.0), (0.65, 0.4)], seed=2)
+    folded = shapes.fold(flat, [(0.2, 0.0), (0.65, 0.4)], [0.5, -0.8])
+    assert np.abs(all_edge_lengths(folded) - all_edge_lengths(flat)).max() < 1e-14
+    with pytest.raises(ValueError, match="cuts through"):
+        shapes.fold(flat, [(0.4, 1.0)], 0.3)
+    with pytest.raises(ValueError, match="flat"):
+        shapes.fold(folded, [(0.2, 0.0)], 0.3)
+    with pytest.raises(ValueError, match="angles"):
+        shapes.fold(flat, [(0.2, 0.0)], 4.0)
+
+
+def test_spherical_cap_lies_on_the_sphere_and_is_not_minimal():
+    angle = np.pi / 3
+    m = shapes.spherical_cap(0.1, angle, seed=0)
+    np.testing.assert_allclose(np.linalg.norm(m.vertices, axis=1), 1.0, atol=1e-14)
+    assert np.all(m.vertices[:, 2] >= np.cos(angle) - 1e-14)
+    np.testing.assert_allclose(m.total_area, 2 * np.pi * (1 - np.cos(angle)), rtol=0.02)
+    assert np.all(np.sum(m.face_normals * m.face_centroids, axis=1) > 0)   # outward
+    inner = np.setdiff1d(np.arange(m.n_faces), m.boundary_edge_faces)
+    # not minimal: H_i > 0 on every interior face, H_i ~ A_i / R (R = 1); the
+    # planar Delaunay faces are not the hull's, so a few edges bend inward
+    H = face_mean_curvature(m)[inner]
+    assert np.all(H > 0) and abs(np.median(H / m.face_areas[inner]) - 1) < 0.1
+    assert np.mean(m.bending_angles > 0) > 0.9
+    with pytest.raises(ValueError, match="angle"):
+        shapes.spherical_cap(angle=np.pi)
+
+
 # ----------------------------------------------------------------------
 # minimal surfaces
 def test_catenoid_and_helicoid_patches_are_minimal_disks():
@@ -317,6 +435,37 @@ def test_bumpy_plane_jitter_keeps_boundary_and_rotation_is_rigid():
         shapes.bumpy_plane(jitter=0.3)
 
 
+def test_bent_bumpy_plane_keeps_its_halves_and_loses_the_swap_symmetry():
+    kw = dict(width=0.12, centre=(0.5, 0.2))
+    flat = shapes.bumpy_plane(33, **kw)
+    bent = shapes.bumpy_plane(33, bend=0.6, **kw)
+    np.testing.assert_array_equal(bent.faces, flat.faces)
+    # the halves beyond the strip |x| <= size / 20 move rigidly
+    a, b = bent.edges.T
+    x = flat.vertices[:, 0]
+    halves = (np.minimum(x[a], x[b]) > 0.1) | (np.maximum(x[a], x[b]) < -0.1)
+    np.testing.assert_allclose(all_edge_lengths(bent)[halves], all_edge_lengths(flat)[halves],
+                               rtol=1e-12)
+    # the strip only bends where the bumps have decayed: nearly isometric
+    ratio = all_edge_lengths(bent) / all_edge_lengths(flat)
+    assert np.abs(ratio - 1).max() < 0.02
+    # each half turned by the bend angle: its far normals tilt by 0.6
+    right = flat.face_centroids[:, 0] > 0.9
+    np.testing.assert_allclose(np.arccos(bent.face_normals[right, 2]), 0.6, atol=0.05)
+    # no point reflection or mirror maps the bumps onto each other any more
+    top = np.argmax(flat.vertices[:, 2])
+    low = np.argmin(flat.vertices[:, 2])
+    np.testing.assert_allclose(flat.vertices[top, :2], [0.5, 0.2], atol=0.05)
+    np.testing.assert_allclose(flat.vertices[low, :2], [-0.5, -0.2], atol=0.05)
+    assert np.allclose(np.sort(flat.vertices[:, 2]), np.sort(-flat.vertices[:, 2]))
+    z = bent.vertices[:, 2]
+    assert not np.allclose(np.sort(z), np.sort(-z), atol=1e-3)
+    with pytest.raises(ValueError, match="bend"):
+        shapes.bumpy_plane(bend=2.0)
+    with pytest.raises(ValueError, match="centre"):
+        shapes.bumpy_plane(centre=(1.0,))
+
+
 # ----------------------------------------------------------------------
 # determinism
 RANDOM = {
@@ -324,6 +473,8 @@ RANDOM = {
     "noisy_sphere": lambda seed: shapes.noisy_sphere(1, 0.1, seed=seed),
     "flipped_icosphere": lambda seed: shapes.flipped_icosphere(2, 0.2, seed=seed),
     "bumpy_plane": lambda seed: shapes.bumpy_plane(9, jitter=0.2, seed=seed),
+    "poisson_patch": lambda seed: shapes.poisson_patch(0.2, LINES[:1], seed=seed),
+    "spherical_cap": lambda seed: shapes.spherical_cap(0.2, seed=seed),
 }
 
 
