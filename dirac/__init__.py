@@ -18,8 +18,8 @@ The modules, in the order of the paper:
                             (Sec. 4.3, Eqs. 25-27)
 :mod:`dirac.spin`           spin transformations and the new positions
                             (Thms 4.1, 4.2)
-:mod:`dirac.minimal`        the associated family of minimal surfaces
-                            (Appendix A)
+:mod:`dirac.minimal`        minimal surfaces from Eq. 31 and their
+                            associated family (Appendix A)
 :mod:`dirac.painting`       curvature painting and transfer (Sec. 5.2)
 :mod:`dirac.immersion`      Dirac immersions, fast fairing, spectral
                             reconstruction (Secs. 5.3, 5.5)
