@@ -7,5 +7,6 @@ channels:
 dependencies:
   - python>=3.10
   - pip
+  - scikit-sparse          # CHOLMOD, the faster factorisation backend (dirac.linalg)
   - pip:
       - -e .[test,notebooks]

@@ -14,21 +14,19 @@ and spends most of its solves doing so.
   degenerate even as quaternionic ones (symmetric meshes), and full
   reorthogonalisation keeps the basis orthonormal.
 * :func:`eigenpairs`, the driver used by :mod:`dirac.spectra` and the
-  baselines: it renumbers the pencil by nested dissection of the mesh
-  (:mod:`dirac.ordering`), factorises one Hermitian matrix with SuperLU and
-  runs the Lanczos on the inverted pencil (dense LAPACK for small ones).
-  A :class:`FactorCache` passed to it keeps the ordering and the
-  factorisation for the next call on the same matrix.
+  baselines: it factorises one Hermitian matrix of the pencil
+  (:func:`dirac.linalg.factorize`: CHOLMOD or SuperLU, METIS-ordered) and
+  runs the Lanczos on the inverted pencil (dense LAPACK for small ones),
+  with one BLAS thread (:func:`dirac.linalg.single_threaded`). A
+  :class:`FactorCache` passed to it keeps the factorisation for the next
+  call on the same matrix.
 """
-
-import hashlib
 
 import numpy as np
 import scipy.linalg as sla_dense
 import scipy.sparse as sp
-import scipy.sparse.linalg as sla
 
-from .ordering import nested_dissection
+from .linalg import FactorCache, single_threaded
 
 __all__ = ["ConvergenceError", "FactorCache", "J", "eigenpairs", "quaternionic_eigsh",
            "rayleigh_ritz"]
@@ -73,8 +71,8 @@ class ConvergenceError(RuntimeError):
         self.vectors = vectors
 
 
-def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
-                       max_dim=None, seed=20180708):
+def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
+                       max_dim=None, seed=20180708, progress=None):
     """Eigenpairs of largest |theta| of a self-adjoint, J-commuting operator.
 
     Parameters
@@ -88,8 +86,8 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
         range of OP (the basis starts there).
     n : int
         Complex dimension (even: two complex unknowns per quaternion).
-    nev : int
-        Number of quaternionic eigenpairs wanted (2 nev complex ones).
+    k : int
+        Number of quaternionic eigenpairs wanted (2 k complex ones).
     block : int
         Quaternionic vectors per Lanczos block; eigenvalues of a larger
         quaternionic multiplicity than ``block`` may be missed.
@@ -102,12 +100,17 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
         1e-12 relative where that gap is of the order of the value.
     max_dim : int, optional
         Largest basis (complex columns) before giving up.
+    seed : int
+        Seed of the random start block.
+    progress : callable, optional
+        ``progress(converged, k)`` with the number of converged quaternionic
+        eigenpairs, whenever convergence is checked.
 
     Returns
     -------
-    theta : (2 nev,) float array
+    theta : (2 k,) float array
         Ritz values of largest magnitude, both copies of each.
-    X : (n, 2 nev) complex array
+    X : (n, 2 k) complex array
         B-orthonormal Ritz vectors.
     applications : int
         How many vectors OP was applied to (one per quaternionic dimension).
@@ -115,19 +118,23 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
     Raises
     ------
     ConvergenceError
-        If the wanted eigenpairs do not converge within ``max_dim``.
+        If the wanted eigenpairs do not converge within ``max_dim``; its
+        ``values`` and ``vectors`` (n, p) are the Ritz pairs that did.
+
     """
-    want = 2 * nev
+    want = 2 * k
     if max_dim is None:
         max_dim = max(8 * want, want + 400)
     b = int(block)
     max_dim = int(min(max_dim, n - 2 * b))
     if want > max_dim:
-        raise ValueError(f"{nev} quaternionic eigenpairs do not fit in dimension {n}")
+        raise ValueError(f"{k} quaternionic eigenpairs do not fit in dimension {n}")
     rng = np.random.default_rng(seed)
-    # basis vectors are rows, so that every slice of the basis is contiguous
+    # basis vectors are rows, so that every slice of the basis is contiguous;
+    # B V is kept beside V: B-inner products taken as (B v)^H u stay accurate
+    # where B is ill-conditioned and u large, those taken as v^H (B u) do not
     V = np.empty((max_dim + 2 * b, n), dtype=complex)
-    BV = np.empty_like(V)            # B V, so that projections need no B
+    BV = np.empty_like(V)
     H = np.zeros((max_dim + 2 * b,) * 2, dtype=complex)
 
     def project(U, BU, lo, hi):
@@ -164,6 +171,13 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
         BV[m + 1:cols:2] = J(BV[m:cols:2].T).T
         return cols
 
+    def ritz(m, m_new, lo, hi):
+        """Wanted Ritz values, their coefficients and whether they converged."""
+        theta, Y = np.linalg.eigh(0.5 * (H[:m, :m] + H[:m, :m].conj().T))
+        order = np.argsort(-np.abs(theta), kind="stable")[:want]
+        resid = np.linalg.norm(H[m:m_new, lo:hi] @ Y[lo:hi, order], axis=0)
+        return theta[order], Y[:, order], resid <= tol * np.abs(theta[order])
+
     # start inside the range of OP, where B is definite even if singular
     start = apply_op(rng.standard_normal((n, b)) + 1j * rng.standard_normal((n, b)))
     m = extend(start, apply_inner(start), 0)
@@ -196,72 +210,23 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
         # Rayleigh-Ritz on V[:m] (the residual lives in the new block),
         # every time the basis has grown by a tenth
         if m >= next_check:
-            theta, Y = np.linalg.eigh(0.5 * (H[:m, :m] + H[:m, :m].conj().T))
-            order = np.argsort(-np.abs(theta), kind="stable")[:want]
-            resid = np.linalg.norm(H[m:m_new, lo:hi] @ Y[lo:hi, order], axis=0)
-            if np.all(resid <= tol * np.abs(theta[order])):
-                return theta[order], V[:m].T @ Y[:, order], applications
+            theta, Y, converged = ritz(m, m_new, lo, hi)
+            if progress is not None:
+                progress(int(converged.sum()) // 2, k)
+            if np.all(converged):
+                return theta, V[:m].T @ Y, applications
             next_check = m + max(2 * b, m // 10)
         if m_new + 2 * b > V.shape[0]:
-            raise ConvergenceError(f"no convergence of {nev} quaternionic eigenpairs "
-                                   f"within a basis of {m_new} complex vectors")
+            theta, Y, converged = ritz(m, m_new, lo, hi)
+            raise ConvergenceError(f"no convergence of {k} quaternionic eigenpairs "
+                                   f"within a basis of {m_new} complex vectors",
+                                   theta[converged], V[:m].T @ Y[:, converged])
         lo, m = m, m_new
 
 
-def _quaternion_ordering(matrix, points):
-    """Nested-dissection order of the quaternion graph of a complex-form
-    matrix, expanded to its 2x2 blocks, which it keeps together (so that J
-    commutes with the permutation)."""
-    coo = matrix.tocoo()
-    n = matrix.shape[0] // 2
-    graph = sp.coo_matrix((np.ones(coo.nnz), (coo.row // 2, coo.col // 2)), shape=(n, n))
-    order = nested_dissection(graph, points)
-    return (2 * order[:, None] + np.arange(2)).ravel()
-
-
-def _digest(*arrays):
-    """A key for the exact content of some arrays."""
-    h = hashlib.blake2b(digest_size=16)
-    for a in arrays:
-        h.update(np.ascontiguousarray(a).view(np.uint8))
-        h.update(str(a.shape).encode())
-    return h.hexdigest()
-
-
-class FactorCache:
-    """Orderings and factorisations kept between calls of :func:`eigenpairs`.
-
-    A matrix with the sparsity pattern of an earlier one reuses its
-    nested-dissection ordering; the very same matrix (same pattern, same
-    values) reuses its factorisation, so that repeated solves with one
-    operator (several k, several right-hand sides) factorise it once. Only
-    the most recent factorisation is kept (they are large).
-    """
-
-    def __init__(self):
-        self._orderings = {}
-        self._factor = (None, None)
-
-    def ordering(self, matrix, points):
-        """The quaternion-block nested-dissection order of ``matrix`` (CSR)."""
-        key = _digest(matrix.indptr, matrix.indices)
-        if key not in self._orderings:
-            self._orderings[key] = _quaternion_ordering(matrix, points)
-        return self._orderings[key]
-
-    def factor(self, matrix, definite):
-        """A SuperLU factorisation of the (already renumbered) CSR ``matrix``."""
-        key = (_digest(matrix.indptr, matrix.indices, matrix.data), definite)
-        if self._factor[0] != key:
-            self._factor = (key, sla.splu(matrix.tocsc(), permc_spec="NATURAL",
-                                          diag_pivot_thresh=0.0 if definite else 0.1,
-                                          options=dict(SymmetricMode=True)))
-        return self._factor[1]
-
-
-def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
-               regulariser=None, cache=None):
-    """nev quaternionic eigenpairs of the pencil ``Aop x = t Bop x``.
+def eigenpairs(Aop, Bop, k, what, sigma=None, definite_shift=False, regulariser=None,
+               cache=None, progress=None):
+    """k quaternionic eigenpairs of the pencil ``Aop x = t Bop x``.
 
     Parameters
     ----------
@@ -269,71 +234,88 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
         Complex forms (:mod:`dirac.quaternion`) of quaternionic Hermitian
         matrices; Bop positive semi-definite. Vectors in their common kernel
         are never returned.
-    nev : int
-        Quaternionic eigenpairs wanted (2 nev complex ones).
+    k : int
+        Quaternionic eigenpairs wanted (2 k complex ones).
     what : str
         What is being solved, for the error message.
-    points : (n/2, d) float array
-        Positions of the quaternion unknowns (vertices or face centroids),
-        for the nested-dissection ordering of the factorisation.
     sigma : float, optional
         None: the t of largest magnitude (Bop, then definite, is
         factorised). s: the t nearest s, by shift-invert with ``Aop - s R``
         factorised.
     definite_shift : bool
-        ``Aop - s R`` is positive definite: factorise it without pivoting.
+        ``Aop - s R`` is positive definite: factorise it without pivoting
+        (with the backend of :mod:`dirac.linalg`); otherwise SuperLU with
+        diagonal pivoting.
     regulariser : (n, n) sparse matrix, optional
         R above (default Bop); a positive definite one where Bop is singular.
     cache : FactorCache, optional
-        Keeps the ordering and the factorisation for later calls.
+        Keeps the factorisation for later calls with the same matrix.
+    progress : callable, optional
+        ``progress(converged, k)``, called with the number of converged
+        quaternionic eigenpairs whenever convergence is checked.
 
     Returns
     -------
-    t : (2 nev,) float array
+    t : (2 k,) float array
         Both complex copies of each eigenvalue.
-    X : (n, 2 nev) complex array
+    X : (n, 2 k) complex array
         Bop-orthonormal eigenvectors.
 
     Raises
     ------
     ConvergenceError
+        With the converged eigenvalues t and their vectors (n, p) as
+        ``values`` and ``vectors``.
     """
     n = Aop.shape[0]
-    if n <= _DENSE_LIMIT:
-        if sigma is None:
-            t, X = sla_dense.eigh(Aop.toarray(), Bop.toarray())
-            keep = np.argsort(-np.abs(t), kind="stable")[:2 * nev]
-            return t[keep], X[:, keep]
-        # dense shift-invert keeps semi-definite Bop out of LAPACK's way:
-        # OP = (Aop - s R)^-1 Bop is Bop-self-adjoint, and Bop is definite on
-        # its range
-        R = Bop if regulariser is None else regulariser
-        Bd = Bop.toarray()
-        OP = np.linalg.solve((Aop - sigma * R).toarray(), Bd)
-        theta, X = rayleigh_ritz(Bd @ OP, Bd, np.linalg.qr(OP)[0], cutoff=1e-12)
-        keep = np.argsort(-np.abs(theta), kind="stable")[:2 * nev]
-        return sigma + 1.0 / theta[keep], X[:, keep]
+    with single_threaded():
+        if n > _DENSE_LIMIT:
+            return _sparse_eigenpairs(Aop, Bop, k, what, sigma, definite_shift, regulariser,
+                                      cache, progress)
+        t, X = _dense_eigenpairs(Aop, Bop, k, sigma, regulariser)
+    if progress is not None:
+        progress(k, k)
+    return t, X
+
+
+def _dense_eigenpairs(Aop, Bop, k, sigma, regulariser):
+    """:func:`eigenpairs` by dense LAPACK, for small pencils."""
+    if sigma is None:
+        t, X = sla_dense.eigh(Aop.toarray(), Bop.toarray())
+        keep = np.argsort(-np.abs(t), kind="stable")[:2 * k]
+        return t[keep], X[:, keep]
+    # dense shift-invert keeps semi-definite Bop out of LAPACK's way:
+    # OP = (Aop - s R)^-1 Bop is Bop-self-adjoint, and Bop is definite on
+    # its range
+    R = Bop if regulariser is None else regulariser
+    Bd = Bop.toarray()
+    OP = np.linalg.solve((Aop - sigma * R).toarray(), Bd)
+    theta, X = rayleigh_ritz(Bd @ OP, Bd, np.linalg.qr(OP)[0], cutoff=1e-12)
+    keep = np.argsort(-np.abs(theta), kind="stable")[:2 * k]
+    return sigma + 1.0 / theta[keep], X[:, keep]
+
+
+def _sparse_eigenpairs(Aop, Bop, k, what, sigma, definite_shift, regulariser, cache,
+                       progress):
+    """:func:`eigenpairs` by the block Lanczos on a factorised pencil."""
+    n = Aop.shape[0]
+    Aop, Bop = (sp.csr_matrix(X, dtype=complex) for X in (Aop, Bop))
     if sigma is None:
         factored, definite = Bop, True
     else:
         R = Bop if regulariser is None else regulariser
         factored, definite = Aop - sigma * R, definite_shift
-    # the whole problem is renumbered once, so that the solves need no
-    # permutation; symmetric, so that no pivoting is needed where definite
-    cache = FactorCache() if cache is None else cache
-    p = cache.ordering(factored.tocsr(), points)
-    Aop, Bop, factored = (X.tocsr()[p][:, p].astype(complex) for X in (Aop, Bop, factored))
-    lu = cache.factor(factored, definite)
+    factor = (FactorCache() if cache is None else cache).factor(factored, definite)
     right = Aop if sigma is None else Bop
-    op = lambda X: lu.solve(right @ X)         # noqa: E731
+    op = lambda X: factor.solve(right @ X)         # noqa: E731
     try:
-        theta, X, _ = quaternionic_eigsh(op, Bop.__matmul__, n, nev)
+        theta, X, _ = quaternionic_eigsh(op, Bop.__matmul__, n, k, progress=progress)
     except ConvergenceError as err:
+        values = err.values if sigma is None else sigma + 1.0 / err.values
         raise ConvergenceError(
             f"the eigensolver did not converge for {what} ({n // 2} quaternion "
-            f"unknowns, {nev} eigenpairs): {err}. Try a smaller k, the other "
-            "method, or a better-conditioned mesh.") from None
-    X = X[np.argsort(p)]                        # back to the given numbering
+            f"unknowns, {k} eigenpairs): {err}. Try a smaller k, the other "
+            "method, or a better-conditioned mesh.", values, err.vectors) from None
     return (theta if sigma is None else sigma + 1.0 / theta), X
 
 

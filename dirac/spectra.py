@@ -380,8 +380,7 @@ def spectrum(mesh, k, operator="intrinsic", method="vertex", rho=None,
     nev = need + 2       # a margin, so that no cluster is cut at the boundary
     while need > 0:
         mu, X = eigenpairs(R, Lreg, min(nev, L.shape[0] // 2 - 1),
-                           f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
-                           prob.points)
+                           f"the {method} problem (Eq. {26 if method == 'vertex' else 25})")
         # drop vectors whose face values vanish (A x ~ 0, e.g. the
         # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
         # there and their "eigenvalues" only reflect the regularisation
@@ -452,8 +451,8 @@ def solve_spin(mesh, rho, operator="intrinsic", method="vertex", averaging="plai
     areas = mesh.face_areas
     L = (prob.B.conj().T @ prob.B).tocsr()
     delta = 1e-8 * L.diagonal().real.sum() / prob.N.diagonal().real.sum()
-    sig, X = eigenpairs(L, prob.N, 1, "the singular problem (Eq. 27)", prob.points,
-                        sigma=-delta, definite_shift=True, regulariser=prob.N_lumped)
+    sig, X = eigenpairs(L, prob.N, 1, "the singular problem (Eq. 27)", sigma=-delta,
+                        definite_shift=True, regulariser=prob.N_lumped)
     x = X[:, np.argmin(sig)][:, None]
     phi_x, phi_f = prob.quaternions(x)
     nrm = np.sqrt(np.sum(areas * np.sum(phi_f[0] ** 2, axis=-1)))

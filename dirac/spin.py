@@ -22,10 +22,10 @@ Where phi comes from is the business of the applications:
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as sla
 
 from . import quaternion as Q
 from .checks import check_mesh, check_phi, check_spin_operator
+from .linalg import factorize
 from .mesh import Mesh
 from .operators import hyperedges
 
@@ -99,8 +99,8 @@ def integrate_edges(mesh, edge_vectors, weights=None):
     Solves ``v_b - v_a = t_ab`` over all edges (a, b) of ``mesh.edges`` in
     the (weighted) least-squares sense, through the normal equations (the
     graph Laplacian) with one vertex of each connected component held fixed,
-    factorised once (sparse LU without pivoting, COLAMD ordering: about a
-    second for 80k faces) for the three coordinates. Each component is
+    factorised once (:func:`dirac.linalg.factorize`: Cholesky or LU without
+    pivoting, METIS ordering) for the three coordinates. Each component is
     then translated so that its vertex centroid is the input component's.
 
     Parameters
@@ -144,9 +144,7 @@ def integrate_edges(mesh, edge_vectors, weights=None):
     V = np.zeros((mesh.n_vertices, 3))
     if free.size:
         L = (GtW @ G).tocsc()[free][:, free].tocsc()
-        lu = sla.splu(L, permc_spec="COLAMD", diag_pivot_thresh=0.0,
-                      options=dict(SymmetricMode=True))
-        V[free] = lu.solve(np.ascontiguousarray((GtW @ t)[free]))
+        V[free] = factorize(L).solve((GtW @ t)[free])
     residual = np.linalg.norm(G @ V - t) / max(np.linalg.norm(t), 1e-300)
     count = np.bincount(component)[:, None]
     shift = np.zeros((count.size, 3))

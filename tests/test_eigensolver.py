@@ -57,13 +57,30 @@ def test_finds_degenerate_quaternionic_eigenvalues():
     assert np.allclose(np.sort(theta), np.repeat([-4, -4, 5, 5, 5], 2), atol=1e-8)
 
 
-def test_reports_no_convergence():
+def test_reports_no_convergence_with_the_converged_part():
+    # a gap after the three largest: those converge within the small basis,
+    # the rest of the 20 wanted do not
     rng = np.random.default_rng(3)
     n = 200
+    values = np.concatenate([[50.0, 40.0, -45.0], rng.uniform(-1, 1, n - 3)])
+    H = random_hermitian_quaternionic(n, rng, values)
+    with pytest.raises(ConvergenceError) as info:
+        quaternionic_eigsh(lambda U: H @ U, lambda U: U, 2 * n, 20, max_dim=44)
+    t, X = info.value.values, info.value.vectors
+    assert 2 <= t.size < 40 and X.shape == (2 * n, t.size)
+    assert np.allclose(H @ X, X * t, atol=1e-5 * np.abs(t).max())
+    assert set(np.round(t, 8)) <= {50.0, 40.0, -45.0}
+
+
+def test_progress_counts_up_to_k():
+    rng = np.random.default_rng(4)
+    n = 150
     H = random_hermitian_quaternionic(n, rng)
-    with pytest.raises(ConvergenceError):
-        quaternionic_eigsh(lambda U: H @ U, lambda U: U, 2 * n, 20, max_dim=44,
-                           tol=1e-14)
+    calls = []
+    quaternionic_eigsh(lambda U: H @ U, lambda U: U, 2 * n, 6,
+                       progress=lambda done, k: calls.append((done, k)))
+    assert calls and all(k == 6 and 0 <= done <= 6 for done, k in calls)
+    assert calls[-1] == (6, 6)
 
 
 @pytest.mark.parametrize("sigma", [None, 0.3])
@@ -77,7 +94,10 @@ def test_eigenpairs_of_a_mesh_pencil_in_the_given_numbering(sigma):
     mesh = dirac.shapes.icosphere(2)
     D = dirac.intrinsic_dirac(mesh, form="complex").tocsr()
     M = dirac.mass_matrix(mesh, form="complex").tocsr()
-    t, X = eigenpairs(D, M, 2, "a test pencil", mesh.face_centroids, sigma=sigma)
+    calls = []
+    t, X = eigenpairs(D, M, 2, "a test pencil", sigma=sigma,
+                      progress=lambda done, k: calls.append((done, k)))
+    assert calls[-1] == (2, 2)
     dense = la.eigh(D.toarray(), M.toarray(), eigvals_only=True)
     key = -np.abs(dense) if sigma is None else np.abs(dense - sigma)
     assert np.allclose(np.sort(t), np.sort(dense[np.argsort(key)][:4]), rtol=1e-9)

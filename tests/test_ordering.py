@@ -1,4 +1,4 @@
-"""Nested dissection: a valid permutation, separators that separate, less fill."""
+"""METIS nested dissection: a valid permutation, blocks kept, less fill."""
 
 import numpy as np
 import pytest
@@ -10,24 +10,19 @@ from dirac.ordering import nested_dissection
 
 
 def grid_graph(k):
-    """5-point k x k grid: the pattern (with diagonal) and the node positions."""
+    """5-point k x k grid pattern, with diagonal."""
     path = sp.diags([1.0, 1.0, 1.0], [-1, 0, 1], shape=(k, k))
     eye = sp.identity(k)
-    graph = (sp.kron(path, eye) + sp.kron(eye, path)).tocsr()
-    y, x = np.divmod(np.arange(k * k), k)
-    return graph, np.column_stack([x, y, np.zeros(k * k)]).astype(float)
+    return (sp.kron(path, eye) + sp.kron(eye, path)).tocsr()
 
 
 def two_ring_graph(mesh):
     """Vertex 2-ring pattern, the pattern of the matrices of Eqs. 26/27."""
-    one = (mesh_adjacency(mesh) + sp.identity(mesh.n_vertices)).tocsr()
-    return (one @ one).tocsr()
-
-
-def mesh_adjacency(mesh):
     a, b = mesh.edges.T
     n = mesh.n_vertices
-    return sp.coo_matrix((np.ones(2 * a.size), (np.r_[a, b], np.r_[b, a])), shape=(n, n))
+    one = sp.coo_matrix((np.ones(2 * a.size), (np.r_[a, b], np.r_[b, a])), shape=(n, n))
+    one = (one + sp.identity(n)).tocsr()
+    return (one @ one).tocsr()
 
 
 def fill(pattern, order):
@@ -41,51 +36,47 @@ def fill(pattern, order):
 
 
 def test_is_a_deterministic_permutation():
-    graph, points = grid_graph(30)
-    order = nested_dissection(graph, points)
+    graph = grid_graph(30)
+    order = nested_dissection(graph)
     assert np.array_equal(np.sort(order), np.arange(900))
-    assert np.array_equal(order, nested_dissection(graph, points))
+    assert np.array_equal(order, nested_dissection(graph))
 
 
-def test_last_nodes_separate_the_grid():
-    # the top-level separator of a 30 x 30 grid split along x is one column
-    # of 30 nodes, eliminated last; without it the graph has two components
-    k = 30
-    graph, points = grid_graph(k)
-    points[:, 0] *= 2.0                     # make x the principal direction
-    order = nested_dissection(graph, points)
-    separator = order[-k:]
-    assert np.unique(points[separator, 0]).size == 1
-    keep = np.setdiff1d(np.arange(k * k), separator)
-    n_parts, _ = sp.csgraph.connected_components(graph[keep][:, keep])
-    assert n_parts == 2
+def test_keeps_blocks_together():
+    # the complex form of a quaternionic matrix: unknowns 2i, 2i + 1 stay adjacent
+    graph = sp.kron(grid_graph(12), np.ones((2, 2))).tocsr()
+    order = nested_dissection(graph, block=2)
+    assert np.array_equal(np.sort(order), np.arange(288))
+    assert np.all(order[0::2] % 2 == 0) and np.array_equal(order[1::2], order[0::2] + 1)
 
 
 def test_reduces_fill_against_the_natural_order():
     # banded elimination of a k x k grid fills ~k^3; dissection ~k^2 log k
-    graph, points = grid_graph(60)
-    natural = fill(graph, np.arange(3600))
-    dissected = fill(graph, nested_dissection(graph, points))
-    assert dissected < 0.5 * natural
+    graph = grid_graph(60)
+    assert fill(graph, nested_dissection(graph)) < 0.5 * fill(graph, np.arange(3600))
 
 
 def test_beats_minimum_degree_on_the_sphere_two_ring():
-    # the 2-ring graph of icosphere(4); measured 1.84M against 2.05M for
-    # SuperLU's minimum degree of A^T + A
+    # the 2-ring graph of icosphere(4): SuperLU's minimum degree of A^T + A
+    # gives 2.05M nonzeros
     mesh = shapes.icosphere(4)
     graph = two_ring_graph(mesh)
     n = mesh.n_vertices
     mmd = sla.splu((graph + n * sp.identity(n)).tocsc(), permc_spec="MMD_AT_PLUS_A",
                    diag_pivot_thresh=0.0, options=dict(SymmetricMode=True)).perm_c
-    ours = fill(graph, nested_dissection(graph, mesh.vertices))
-    assert ours < fill(graph, np.argsort(mmd))
+    assert fill(graph, nested_dissection(graph)) < fill(graph, np.argsort(mmd))
 
 
-@pytest.mark.parametrize("graph, points, leaf", [
-    (sp.identity(4), np.zeros((3, 3)), 16),
-    (sp.identity(4), np.zeros(4), 16),
-    (sp.identity(4), np.zeros((4, 3)), 0),
+def test_graph_without_edges():
+    assert np.array_equal(nested_dissection(sp.identity(6), block=2), np.arange(6))
+
+
+@pytest.mark.parametrize("graph, block", [
+    (sp.csr_matrix((4, 3)), 1),
+    (sp.identity(5), 2),
+    (sp.identity(4), 0),
+    (sp.identity(4), True),
 ])
-def test_rejects_bad_input(graph, points, leaf):
+def test_rejects_bad_input(graph, block):
     with pytest.raises(ValueError):
-        nested_dissection(graph, points, leaf=leaf)
+        nested_dissection(graph, block=block)

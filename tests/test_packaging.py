@@ -81,7 +81,9 @@ def test_read_environment():
 def test_environment_installs_only_through_pyproject():
     pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
     conda, pip = read_environment((ROOT / "environment.yml").read_text())
-    assert sorted(re.split(r"[<>=!~ ]", spec)[0] for spec in conda) == ["pip", "python"]
+    # conda adds only what has no wheel on PyPI: scikit-sparse (CHOLMOD)
+    assert sorted(re.split(r"[<>=!~ ]", spec)[0] for spec in conda) == [
+        "pip", "python", "scikit-sparse"]
     assert len(pip) == 1
     match = re.fullmatch(r"-e \.\[([\w,-]+)\]", pip[0])
     assert match, f"pip should install only the project, got {pip[0]!r}"
@@ -92,9 +94,11 @@ def test_environment_installs_only_through_pyproject():
 def test_pyproject_declares_the_stack():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
     names = {re.split(r"[<>=!~; \[]", dep)[0] for dep in project["dependencies"]}
-    assert names == {"numpy", "scipy", "libigl", "matplotlib", "pooch", "tqdm"}
+    assert names == {"numpy", "scipy", "libigl", "matplotlib", "pooch", "tqdm", "pymetis",
+                     "threadpoolctl"}
     extras = project["optional-dependencies"]
-    assert {"test", "notebooks"} <= set(extras)
+    assert {"test", "notebooks", "fast"} <= set(extras)
+    assert [re.split(r"[<>=!~; \[]", dep)[0] for dep in extras["fast"]] == ["scikit-sparse"]
 
 
 def test_notebook_problems_finds_outputs():

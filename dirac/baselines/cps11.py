@@ -163,7 +163,7 @@ def _spin_vertex_quaternions(mesh, rho):
     N = sp.diags(np.repeat(a, 2)).tocsr()
     delta = 1e-8 * L.diagonal().real.sum() / (2 * a.sum())
     sig, X = eigenpairs(L, N, 1, "the CPS11 spin transformation (Sec. 5.3)",
-                        mesh.vertices, sigma=-delta, definite_shift=True)
+                        sigma=-delta, definite_shift=True)
     lam = canonicalize(Q.from_complex(X[:, np.argmin(sig)]), a)
     return lam / np.sqrt(np.mean(np.sum(lam ** 2, axis=1))), float(max(sig.min(), 0.0))
 

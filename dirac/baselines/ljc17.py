@@ -132,7 +132,7 @@ def relative_dirac_spectrum(mesh, k, tau=1.0, unit_area=True):
     a = vertex_mass(m, "barycentric")
     N = sp.diags(np.repeat(a, 2)).tocsc()
     delta = 1e-8 * R.diagonal().real.sum() / N.diagonal().real.sum()
-    t, X = eigenpairs(R, N, k, "the relative Dirac operator (LJC17)", m.vertices,
+    t, X = eigenpairs(R, N, k, "the relative Dirac operator (LJC17)",
                       sigma=-delta, definite_shift=True)
     order = np.argsort(t, kind="stable")
     values, _, vectors = quaternionic_basis(t[order], X[:, order], lambda v: v, a)
