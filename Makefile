@@ -19,7 +19,7 @@ export OMP_NUM_THREADS ?= 1
 export OPENBLAS_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: venv data test figures benchmark clean
+.PHONY: venv data test figures benchmark scaling clean
 
 venv: $(STAMP)
 
@@ -35,17 +35,24 @@ data: venv
 
 # Notebooks run in their fast setting and write their figures to a scratch
 # directory, so that the committed full-resolution figures stay as they are.
+# Both runs use every core (pytest-xdist), one BLAS thread per worker.
 test: venv data
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto
 	tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
 		DIRAC_FAST=1 DIRAC_FIGURES_DIR="$$tmp" \
-		$(BIN)/python -m pytest --nbmake --nbmake-kernel=python3 $(NOTEBOOKS)
+		$(BIN)/python -m pytest -n auto --nbmake --nbmake-kernel=python3 $(NOTEBOOKS)
 
 figures: venv data
 	$(BIN)/python -m dirac.repro
 
+# Each route in its own process, in the default environment and with one
+# thread (benchmarks/results/spectrum.json and .png); the scaling study up to
+# icosphere(7) takes about an hour (scaling.json and .png).
 benchmark: venv data
 	$(BIN)/python -m benchmarks.spectrum
+
+scaling: venv data
+	$(BIN)/python -m benchmarks.scaling
 
 clean:
 	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis

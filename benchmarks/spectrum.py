@@ -1,97 +1,117 @@
-"""Spectrum benchmark: ours against the Laplacian and a naive route, one run.
+"""Spectrum benchmark: every route in one run, each in its own process.
 
     python -m benchmarks.spectrum [--k 50] [--meshes spot bunny_fine icosphere6]
+                                  [--out benchmarks/results]
 
-For each mesh, in separate processes (so peak memory is per route):
-- ours: ``dirac.spectrum(mesh, k, method="vertex")``;
-- laplace: libigl cotangent Laplacian and Voronoi mass, scipy ``eigsh``
-  shift-invert, k eigenpairs (what users run today);
-- naive (spot only): the authors' MATLAB route ``eigs(m1, m2, 4k, 'sm')`` on
-  the real 4|V| Eq. 26 matrices, as scipy ``eigs`` with default options.
-Ratios are taken within the same run, as these machines are noisy.
+For each mesh and each of two environments, a user's default (no thread
+variables: a notebook opened by hand) and one BLAS thread (what the
+Makefile exports), the routes of :mod:`benchmarks.routes`: the Laplace
+spectrum, ``dirac.spectrum`` with each available backend, ARPACK on our
+pencil with our factorisation, and on spot the authors' route. Ratios are
+taken to the Laplace time of the same mesh and environment in the same run,
+as these machines are noisy. Writes ``spectrum.json`` and ``spectrum.png``
+(seconds and peak memory per route) into ``--out``.
 """
 
 import argparse
-import multiprocessing as mp
-import resource
-import time
+import json
+import os
+import platform
+from pathlib import Path
 
-import numpy as np
+from .routes import environment, measure
 
-
-def _mesh(name):
-    import dirac
-    if name.startswith("icosphere"):
-        return dirac.shapes.icosphere(int(name[len("icosphere"):]))
-    return dirac.load_mesh(name)
+ENVIRONMENTS = {"default": None, "one thread": 1}
 
 
-def _ours(mesh, k):
-    import dirac
-    return dirac.spectrum(mesh, k).values
+def routes(name):
+    from dirac.linalg import cholmod_available
+    out = [("laplace", None), ("ours", "superlu")]
+    if cholmod_available():
+        out.append(("ours", "cholmod"))
+    out.append(("arpack", "cholmod" if cholmod_available() else "superlu"))
+    if name == "spot":
+        out.append(("naive", None))
+    return out
 
 
-def _laplace(mesh, k):
-    import igl
-    import scipy.sparse.linalg as sla
-    L = -igl.cotmatrix(mesh.vertices, mesh.triangles)
-    M = igl.massmatrix(mesh.vertices, mesh.triangles, igl.MASSMATRIX_TYPE_VORONOI)
-    return sla.eigsh(L, k, M, sigma=-1e-8)[0]
+def label(route, solver):
+    return {"laplace": "Laplace", "naive": "authors' route"}.get(
+        route, f"{'ours' if route == 'ours' else 'ARPACK'}, {solver}")
 
 
-def _naive(mesh, k):
-    import scipy.sparse as sp
-    import scipy.sparse.linalg as sla
-    import dirac
-    D = dirac.intrinsic_dirac(mesh)
-    A = dirac.averaging_matrix(mesh)
-    m_inv = sp.diags(1.0 / np.repeat(mesh.face_areas, 4))
-    m1 = (A.T @ D @ m_inv @ D @ A).tocsc()
-    m2 = (A.T @ D @ A).tocsc()
-    values = sla.eigs(m1, 4 * k, m2, sigma=0)[0].real
-    return np.sort(values[np.argsort(np.abs(values))][::4])
+def plot(rows, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    names = list(dict.fromkeys(r["mesh"] for r in rows))
+    fig, axes = plt.subplots(2, len(names), figsize=(4.2 * len(names), 7), dpi=150,
+                             squeeze=False)
+    for j, name in enumerate(names):
+        for i, key in enumerate(("seconds", "peak_mib")):
+            ax = axes[i, j]
+            sel = [r for r in rows if r["mesh"] == name and key in r]
+            labels = list(dict.fromkeys(label(r["route"], r["solver"]) for r in sel))
+            for offset, env in zip((-0.2, 0.2), ENVIRONMENTS):
+                values = [next((r[key] for r in sel if r["env"] == env
+                                and label(r["route"], r["solver"]) == lab), 0.0)
+                          for lab in labels]
+                ax.bar([x + offset for x in range(len(labels))], values, width=0.4,
+                       label=env)
+            ax.set_xticks(range(len(labels)), labels, rotation=30, ha="right", fontsize=8)
+            ax.set_yscale("log")
+            ax.set_ylabel("seconds" if key == "seconds" else "peak MiB")
+            ax.set_title(f"{name} ({sel[0]['faces']} faces)" if sel else name, fontsize=9)
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
 
 
-ROUTES = {"ours": _ours, "laplace": _laplace, "naive": _naive}
-
-
-def _run(route, name, k, queue):
-    mesh = _mesh(name)
-    start = time.perf_counter()
-    ROUTES[route](mesh, k)
-    seconds = time.perf_counter() - start
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
-    queue.put((mesh.n_faces, seconds, peak))
-
-
-def measure(route, name, k):
-    """(faces, seconds, peak MiB) of one route on one mesh, in a fresh process."""
-    context = mp.get_context("spawn")
-    queue = context.Queue()
-    proc = context.Process(target=_run, args=(route, name, k, queue))
-    proc.start()
-    proc.join()
-    if proc.exitcode != 0:
-        raise RuntimeError(f"{route} on {name} failed (exit {proc.exitcode})")
-    return queue.get()
+def table(rows):
+    lines = [(f"{'mesh':<12} {'faces':>7} {'env':<10} {'route':<16} {'seconds':>8} "
+              f"{'cpu s':>8} {'/Laplace':>9} {'peak MiB':>9}")]
+    for r in rows:
+        if "seconds" not in r:
+            lines.append(f"{r['mesh']:<12} {'':>7} {r['env']:<10} "
+                         f"{label(r['route'], r['solver']):<16} failed: {r['error']}")
+            continue
+        lines.append(f"{r['mesh']:<12} {r['faces']:>7} {r['env']:<10} "
+                     f"{label(r['route'], r['solver']):<16} {r['seconds']:8.2f} "
+                     f"{r['cpu_seconds']:8.2f} "
+                     f"{r['ratio']:9.1f} {r['peak_mib']:9.0f}")
+    return "\n".join(lines)
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--k", type=int, default=50)
     parser.add_argument("--meshes", nargs="+", default=["spot", "bunny_fine", "icosphere6"])
+    parser.add_argument("--out", default="benchmarks/results")
     args = parser.parse_args(argv)
-    print(f"k = {args.k} quaternionic eigenpairs (Laplace: k eigenpairs)")
-    print(f"{'mesh':<12} {'faces':>7} {'route':<8} {'seconds':>8} {'/laplace':>9} "
-          f"{'/naive':>7} {'peak MiB':>9}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
     for name in args.meshes:
-        rows = {r: measure(r, name, args.k) for r in ("laplace", "ours")}
-        if name == "spot":
-            rows["naive"] = measure("naive", name, args.k)
-        for route, (faces, seconds, peak) in rows.items():
-            naive = f"{seconds / rows['naive'][1]:7.3f}" if "naive" in rows else f"{'-':>7}"
-            print(f"{name:<12} {faces:>7} {route:<8} {seconds:8.2f} "
-                  f"{seconds / rows['laplace'][1]:9.1f} {naive} {peak:9.0f}")
+        for env, threads in ENVIRONMENTS.items():
+            base = None
+            for route, solver in routes(name):
+                row = {"mesh": name, "env": env, "route": route, "solver": solver}
+                try:
+                    row.update(measure(route, name, args.k, environment(threads, solver)))
+                    base = row["seconds"] if route == "laplace" else base
+                    row["ratio"] = row["seconds"] / base
+                except RuntimeError as err:
+                    row["error"] = str(err).splitlines()[0]
+                rows.append(row)
+                print(json.dumps(row), flush=True)
+    machine = {"machine": platform.processor() or platform.machine(),
+               "cores": os.cpu_count(), "python": platform.python_version()}
+    (out / "spectrum.json").write_text(json.dumps({"k": args.k, "machine": machine,
+                                                   "rows": rows}, indent=1) + "\n")
+    plot(rows, out / "spectrum.png")
+    print(f"k = {args.k} quaternionic eigenpairs (Laplace: k eigenpairs)")
+    print(table(rows))
 
 
 if __name__ == "__main__":

@@ -32,6 +32,7 @@ __all__ = ["ConvergenceError", "FactorCache", "J", "eigenpairs", "quaternionic_e
            "rayleigh_ritz"]
 
 _DENSE_LIMIT = 600          # complex unknowns below which dense LAPACK is used
+_BASIS_BYTES = 768 * 2**20  # memory for the Lanczos basis V and B V before restarts
 
 
 def J(X):
@@ -72,7 +73,7 @@ class ConvergenceError(RuntimeError):
 
 
 def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
-                       max_dim=None, seed=20180708, progress=None):
+                       max_dim=None, max_restarts=20, seed=20180708, progress=None):
     """Eigenpairs of largest |theta| of a self-adjoint, J-commuting operator.
 
     Parameters
@@ -99,7 +100,15 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         gap to the rest of the spectrum, so 1e-6 gives eigenvalues to about
         1e-12 relative where that gap is of the order of the value.
     max_dim : int, optional
-        Largest basis (complex columns) before giving up.
+        Largest basis (complex columns). Default: 8 times the wanted
+        columns (at least 400 more than them), less where V and B V would
+        exceed 768 MiB, but never less than twice the wanted columns plus
+        six blocks. A full basis is thick-restarted (Wu and Simon 2000):
+        it keeps the wanted Ritz vectors and one block more, J-closed, and
+        the last block; below the default only meshes of some 50,000
+        vertices and more restart.
+    max_restarts : int
+        Restarts before giving up (0: give up when the basis is full).
     seed : int
         Seed of the random start block.
     progress : callable, optional
@@ -118,14 +127,16 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
     Raises
     ------
     ConvergenceError
-        If the wanted eigenpairs do not converge within ``max_dim``; its
-        ``values`` and ``vectors`` (n, p) are the Ritz pairs that did.
+        If the wanted eigenpairs do not converge within ``max_restarts``
+        restarts; its ``values`` and ``vectors`` (n, p) are the Ritz pairs
+        that did.
 
     """
     want = 2 * k
-    if max_dim is None:
-        max_dim = max(8 * want, want + 400)
     b = int(block)
+    if max_dim is None:
+        fits = _BASIS_BYTES // (2 * 16 * n)
+        max_dim = max(min(max(8 * want, want + 400), fits), 2 * want + 12 * b)
     max_dim = int(min(max_dim, n - 2 * b))
     if want > max_dim:
         raise ValueError(f"{k} quaternionic eigenpairs do not fit in dimension {n}")
@@ -171,6 +182,40 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         BV[m + 1:cols:2] = J(BV[m:cols:2].T).T
         return cols
 
+    def restart(m, m_new):
+        """Thick restart: the wanted Ritz vectors of V[:m] and one block more
+        (whole clusters, in J-pairs) become the first rows, the residual block
+        V[m:m_new] follows; returns the new m and m_new."""
+        theta, Y = np.linalg.eigh(0.5 * (H[:m, :m] + H[:m, :m].conj().T))
+        order = np.lexsort((theta, -np.abs(theta)))
+        p = want + 2 * b
+        while p < m and abs(theta[order[p]] - theta[order[p - 1]]) <= 1e-10 * abs(theta).max():
+            p += 1                              # keep clusters whole
+        # an orthonormal basis (y, J y, ...) of the kept span, in coefficients
+        paired = []
+        for y in Y[:, order[:p]].T:
+            if paired:
+                P = np.array(paired).T
+                y = y - P @ (P.conj().T @ y)
+            if np.linalg.norm(y) > 0.5:
+                y = y / np.linalg.norm(y)
+                paired += [y, _partner_coefficients(y)]
+        Yp = np.array(paired).T
+        p = Yp.shape[1]
+        r = m_new - m
+        coupling = H[m:m_new, :m] @ Yp
+        small = Yp.conj().T @ (0.5 * (H[:m, :m] + H[:m, :m].conj().T)) @ Yp
+        for lo_col in range(0, n, 8192):        # rotate in place, a slab at a time
+            cols = slice(lo_col, lo_col + 8192)
+            V[:p, cols] = Yp.T @ V[:m, cols]
+            BV[:p, cols] = Yp.T @ BV[:m, cols]
+        V[p:p + r], BV[p:p + r] = V[m:m_new], BV[m:m_new]
+        H[:m_new, :m_new] = 0.0
+        H[:p, :p] = small
+        H[p:p + r, :p] = coupling
+        H[:p, p:p + r] = coupling.conj().T
+        return p, p + r
+
     def ritz(m, m_new, lo, hi):
         """Wanted Ritz values, their coefficients and whether they converged."""
         theta, Y = np.linalg.eigh(0.5 * (H[:m, :m] + H[:m, :m].conj().T))
@@ -181,7 +226,7 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
     # start inside the range of OP, where B is definite even if singular
     start = apply_op(rng.standard_normal((n, b)) + 1j * rng.standard_normal((n, b)))
     m = extend(start, apply_inner(start), 0)
-    lo, applications = 0, b
+    lo, applications, restarts = 0, b, 0
     next_check = want + 2 * b
     while True:
         hi = m
@@ -217,10 +262,15 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
                 return theta, V[:m].T @ Y, applications
             next_check = m + max(2 * b, m // 10)
         if m_new + 2 * b > V.shape[0]:
-            theta, Y, converged = ritz(m, m_new, lo, hi)
-            raise ConvergenceError(f"no convergence of {k} quaternionic eigenpairs "
-                                   f"within a basis of {m_new} complex vectors",
-                                   theta[converged], V[:m].T @ Y[:, converged])
+            if restarts == max_restarts or want + 6 * b > max_dim:
+                theta, Y, converged = ritz(m, m_new, lo, hi)
+                raise ConvergenceError(f"no convergence of {k} quaternionic eigenpairs "
+                                       f"within a basis of {m_new} complex vectors and "
+                                       f"{restarts} restarts",
+                                       theta[converged], V[:m].T @ Y[:, converged])
+            m, m_new = restart(m, m_new)
+            restarts += 1
+            next_check = m_new
         lo, m = m, m_new
 
 

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 import scipy.linalg as la
+import scipy.sparse as sp
 
 from dirac import quaternion as Q
 from dirac.eigensolver import ConvergenceError, J, quaternionic_eigsh
@@ -106,3 +107,42 @@ def test_eigenpairs_of_a_mesh_pencil_in_the_given_numbering(sigma):
     assert np.all(np.sqrt(np.sum(np.abs(r) ** 2 / M.diagonal()[:, None], axis=0))
                   < 1e-5 * np.abs(t))
     assert np.allclose(X.conj().T @ (M @ X), np.eye(4), atol=1e-8)
+
+
+def test_thick_restart_matches_dense_spectrum():
+    # a basis of 40 columns cannot hold the Krylov space this needs: more than
+    # 20 applications (40 / 2 per quaternionic column) means it restarted
+    rng = np.random.default_rng(5)
+    n = 300
+    values = np.concatenate([np.linspace(3.0, 5.0, 6) * np.array([1, -1] * 3),
+                             rng.uniform(-2.5, 2.5, n - 6)])
+    H = random_hermitian_quaternionic(n, rng, values)
+    ref = values[np.argsort(-np.abs(values))][:6]
+    theta, X, apps = quaternionic_eigsh(lambda U: H @ U, lambda U: U, 2 * n, 6, block=2,
+                                        max_dim=40)
+    assert apps > 20
+    assert np.allclose(np.sort(theta), np.sort(np.repeat(ref, 2)), rtol=1e-10)
+    assert np.allclose(X.conj().T @ X, np.eye(12), atol=1e-8)
+    assert np.allclose(H @ X, X * theta, atol=1e-5)
+
+
+def test_thick_restart_on_a_mesh_pencil_agrees_with_no_restart():
+    # the face problem of icosphere(3): the 8 wanted quaternionic pairs are
+    # whole clusters (+-0.196 three times each, the spurious face modes, and
+    # +-1.004), so their span is well defined; a basis of 60 columns holds
+    # at most 30 applications: more means restarts
+    import dirac
+    from dirac.linalg import factorize
+    mesh = dirac.shapes.icosphere(3)
+    D = dirac.intrinsic_dirac(mesh, form="complex").tocsr()
+    M = dirac.mass_matrix(mesh, form="complex").tocsr()
+    L = (D @ sp.diags(1.0 / M.diagonal()) @ D + 1e-3 * M).tocsr()
+    f = factorize(L)
+    run = lambda **kw: quaternionic_eigsh(lambda U: f.solve(D @ U), L.__matmul__,  # noqa: E731
+                                          D.shape[0], 8, **kw)
+    t_full, X_full, _ = run()
+    t_rest, X_rest, apps = run(max_dim=60)
+    assert apps > 30
+    assert np.allclose(np.sort(t_rest), np.sort(t_full), rtol=1e-10)
+    # the same eigenspace: the L-orthogonal projector on one keeps the other
+    assert np.allclose(X_rest @ (X_rest.conj().T @ (L @ X_full)), X_full, atol=1e-6)

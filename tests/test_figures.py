@@ -53,7 +53,7 @@ def test_notebooks_selects_by_figure_key(repo):
 def test_runs_all_reports_failures_and_leaves_notebooks_alone(repo, capsys):
     ok = write_notebook(repo / "notebooks" / "fig03_ok.ipynb", RECORD)
     bad = write_notebook(repo / "notebooks" / "fig04_bad.ipynb", "raise RuntimeError('boom')")
-    assert figures.main(["--fast"]) == 1
+    assert figures.main(["--fast", "--jobs", "1"]) == 1
 
     out = repo / "out"
     record = json.loads((out / "fig03_ok.json").read_text())
@@ -67,6 +67,33 @@ def test_runs_all_reports_failures_and_leaves_notebooks_alone(repo, capsys):
     assert "fig03_ok.ipynb" in lines[1] and " ok " in lines[1]
     assert "fig04_bad.ipynb" in lines[2] and "FAILED" in lines[2]
     assert lines[-1].startswith("total") and "fig04_bad.ipynb" in lines[-1]
+
+
+RENDEZVOUS = """\
+import os, pathlib, time
+out = pathlib.Path(os.environ["DIRAC_FIGURES_DIR"])
+(out / "{me}.started").write_text("")
+deadline = time.time() + 60
+while not (out / "{other}.started").exists():
+    assert time.time() < deadline, "the other notebook never ran beside this one"
+    time.sleep(0.1)
+(out / "{me}.json").write_text("{{}}")
+"""
+
+
+def test_jobs_run_notebooks_side_by_side(repo, capsys):
+    # each notebook waits for the other to start: only a parallel run finishes
+    for me, other in (("fig01_a", "fig02_b"), ("fig02_b", "fig01_a")):
+        write_notebook(repo / "notebooks" / f"{me}.ipynb", RENDEZVOUS.format(me=me, other=other))
+    assert figures.main(["--fast", "--jobs", "2"]) == 0
+    runtimes = json.loads((repo / "out" / "runtimes.json").read_text())
+    assert {k: v["ok"] for k, v in runtimes.items()} == {"fig01_a": True, "fig02_b": True}
+    assert "2 at a time" in capsys.readouterr().out
+
+
+def test_jobs_must_be_positive(repo):
+    with pytest.raises(SystemExit):
+        figures.main(["--jobs", "0"])
 
 
 def test_write_report_lists_every_figure(tmp_path):

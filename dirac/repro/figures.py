@@ -1,14 +1,16 @@
-"""Run the figure notebooks: ``python -m dirac.repro [--fast] [--only fig07 ...]``.
+"""Run the figure notebooks: ``python -m dirac.repro [--fast] [--only fig07 ...] [--jobs N]``.
 
 Executes every ``*.ipynb`` of the notebooks directory (``--notebooks``,
 default ``notebooks/`` in the working directory, i.e. a checkout's root)
 with nbclient (kernel ``python3``, i.e. the Python running this module;
-working directory the notebooks directory), one after the other, and prints
-one line per notebook with its run time. The notebooks write their PNG and
-JSON into the figures directory (``--figures``, else ``DIRAC_FIGURES_DIR``,
-else ``figures/`` beside the notebooks directory); the notebook files
-themselves are only read, so they stay without outputs. Run times go to
-``runtimes.json`` and a summary to ``README.md`` in the same directory.
+working directory the notebooks directory), ``--jobs`` of them at a time
+(default: the number of cores; each kernel uses one BLAS thread), and
+prints one line per notebook with its run time as it finishes. The
+notebooks write their PNG and JSON into the figures directory
+(``--figures``, else ``DIRAC_FIGURES_DIR``, else ``figures/`` beside the
+notebooks directory); the notebook files themselves are only read, so they
+stay without outputs. Run times go to ``runtimes.json`` and a summary to
+``README.md`` in the same directory.
 
 ``--fast`` sets ``DIRAC_FAST=1`` (the small setting of ``make test``);
 without it the notebooks run at the paper's resolution (``make figures``).
@@ -23,6 +25,7 @@ import os
 import sys
 import tempfile
 import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 import nbformat
@@ -153,11 +156,16 @@ def main(argv=None):
                         help="figure keys or notebook stems to run, e.g. fig07")
     parser.add_argument("--notebooks", default="notebooks", metavar="DIR",
                         help="the notebooks directory (default: notebooks/ here)")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="N",
+                        help="notebooks run at the same time (default: the number of "
+                             "cores)")
     parser.add_argument("--figures", metavar="DIR",
                         help="where the figures go (default: DIRAC_FIGURES_DIR, else "
                              "figures/ beside the notebooks; a fast run: a new "
                              "temporary directory)")
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs must be at least 1, got {args.jobs}")
 
     source = Path(args.notebooks).resolve()
     if not source.is_dir():
@@ -185,24 +193,35 @@ def main(argv=None):
     if args.fast:
         env["DIRAC_FAST"] = "1"
     setting = "fast" if args.fast else "full"
-    print(f"{len(paths)} notebooks, {setting} setting, writing into {figures}")
+    jobs = min(args.jobs, len(paths))
+    print(f"{len(paths)} notebooks, {setting} setting, {jobs} at a time, writing into {figures}")
+
+    def timed(path):
+        t0 = time.perf_counter()
+        try:
+            run_notebook(path, env)
+            error = None
+        except Exception as err:  # a failing notebook must not stop the others
+            error = err
+        return error, time.perf_counter() - t0
 
     runtimes = _read_runtimes(figures)
     failed = []
     start = time.perf_counter()
-    for i, path in enumerate(paths, 1):
-        t0 = time.perf_counter()
-        try:
-            run_notebook(path, env)
-            status = "ok"
-        except Exception as err:  # a failing notebook must not stop the others
-            failed.append(path.name)
-            status = "FAILED"
-            print(f"{path.name} failed:\n{err}", file=sys.stderr)
-        seconds = time.perf_counter() - t0
-        runtimes[path.stem] = {"seconds": round(seconds, 1), "ok": status == "ok",
-                               "fast": args.fast}
-        print(f"[{i:2d}/{len(paths)}] {path.name:<40} {status:<6} {seconds:7.1f} s", flush=True)
+    with ThreadPoolExecutor(max_workers=jobs) as pool:      # each kernel is a process
+        futures = {pool.submit(timed, path): path for path in paths}
+        for i, future in enumerate(as_completed(futures), 1):
+            path = futures[future]
+            error, seconds = future.result()
+            status = "ok" if error is None else "FAILED"
+            if error is not None:
+                failed.append(path.name)
+                print(f"{path.name} failed:\n{error}", file=sys.stderr)
+            runtimes[path.stem] = {"seconds": round(seconds, 1), "ok": error is None,
+                                   "fast": args.fast}
+            print(f"[{i:2d}/{len(paths)}] {path.name:<40} {status:<6} {seconds:7.1f} s",
+                  flush=True)
+    failed.sort()
     (figures / "runtimes.json").write_text(json.dumps(runtimes, indent=2, sort_keys=True) + "\n")
     write_report(figures)
 
