@@ -29,6 +29,8 @@ The modules, in the order of the paper:
                             (Secs. 5.4-5.6)
 :mod:`dirac.baselines`      the methods the paper compares against
 :mod:`dirac.eigensolver`    quaternionic block Lanczos and its driver
+:mod:`dirac.linalg`         the positive definite factorisations
+                            (CHOLMOD or SuperLU; ``DIRAC_SOLVER``)
 :mod:`dirac.ordering`       fill-reducing orderings of the factorisations
 :mod:`dirac.shapes`         test surfaces (spheres, tori, planes, ...)
 :mod:`dirac.mesh_repair`    merging, splitting and orienting raw meshes

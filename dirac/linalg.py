@@ -18,8 +18,11 @@ that they agree to round-off. The environment variable ``DIRAC_SOLVER``
 (``cholmod`` or ``superlu``) selects one; :func:`backend` says which is in
 use. The ordering (the symbolic analysis, for CHOLMOD) of the last few
 sparsity patterns is remembered, so that a sequence of matrices with one
-pattern (the iterations of :func:`dirac.fair`, several shifts or rho on one
-mesh) orders it once.
+pattern (the iterations of :func:`dirac.fair` and
+:func:`dirac.transfer_curvature_iterative`, several shifts or rho on one
+mesh) orders it once. A pattern is taken by its 2x2 quaternion blocks
+(scalar entries for real matrices), as entries that cancel exactly vary
+from one matrix of a mesh to the next.
 
 Indefinite matrices (a shift inside the spectrum) are factorised by SuperLU
 with threshold pivoting on the diagonal, whatever the backend.
@@ -132,27 +135,58 @@ class Factor:
         return x[self._inverse]
 
 
+def _block(matrix):
+    """Unknowns per node: 2 for the complex form of a quaternionic matrix."""
+    return 2 if matrix.dtype.kind == "c" and matrix.shape[0] % 2 == 0 else 1
+
+
+def _tiles(matrix, block):
+    """The block x block tiles of ``matrix`` that hold an entry, as sorted
+    flat indices: the pattern up to entries that cancelled exactly in the
+    sparse products that built the matrix (scipy drops those), so that the
+    matrices of one mesh share it."""
+    coo = matrix.tocoo()
+    nodes = matrix.shape[0] // block
+    return np.unique((coo.row // block).astype(np.int64) * nodes + coo.col // block)
+
+
 def _pattern_key(matrix):
-    return _digest(matrix.indptr, matrix.indices, np.array(matrix.dtype.kind))
+    block = _block(matrix)
+    return _digest(_tiles(matrix, block), np.array([block, matrix.shape[0]]),
+                   np.array(matrix.dtype.kind))
+
+
+def _whole_tiles(matrix, tiles, block):
+    """``matrix`` with every tile in ``tiles`` stored whole (explicit zeros),
+    so that CHOLMOD sees one pattern for all the matrices of a mesh."""
+    nodes = matrix.shape[0] // block
+    offsets = np.arange(block)
+    rows = ((tiles // nodes)[:, None, None] * block + offsets[:, None]).repeat(block, 2)
+    cols = ((tiles % nodes)[:, None, None] * block + offsets[None, :]).repeat(block, 1)
+    coo = matrix.tocoo()
+    return sp.coo_matrix((np.r_[coo.data, np.zeros(rows.size, dtype=matrix.dtype)],
+                          (np.r_[coo.row, rows.ravel()], np.r_[coo.col, cols.ravel()])),
+                         shape=matrix.shape).tocsr()
 
 
 def _analysis(matrix, name):
-    """The ordering of ``matrix``'s pattern (CSR, canonical) and, for
-    CHOLMOD, its symbolic factorisation; remembered for a few patterns."""
+    """The ordering of ``matrix``'s pattern (CSR, canonical), its tiles and,
+    for CHOLMOD, the symbolic factorisation; remembered for a few patterns."""
     key = (name, _pattern_key(matrix))
     if key in _ANALYSES:
         _ANALYSES.move_to_end(key)
         return _ANALYSES[key]
-    quaternionic = matrix.dtype.kind == "c" and matrix.shape[0] % 2 == 0
-    order = nested_dissection(matrix, block=2 if quaternionic else 1)
+    block = _block(matrix)
+    tiles = _tiles(matrix, block)
+    order = nested_dissection(matrix, block=block)
     symbolic = None
     if name == "cholmod":
-        permuted = matrix[order][:, order].tocsc()
+        permuted = _whole_tiles(matrix, tiles, block)[order][:, order].tocsc()
         symbolic = _cholmod.analyze(permuted, mode="supernodal", ordering_method="natural")
-    _ANALYSES[key] = (order, symbolic)
+    _ANALYSES[key] = (order, tiles, symbolic)
     while len(_ANALYSES) > _KEEP_ANALYSES:
         _ANALYSES.popitem(last=False)
-    return order, symbolic
+    return order, tiles, symbolic
 
 
 def factorize(matrix, definite=True):
@@ -184,14 +218,15 @@ def factorize(matrix, definite=True):
     matrix = sp.csr_matrix(matrix)
     matrix.sum_duplicates()
     matrix.sort_indices()
-    order, symbolic = _analysis(matrix, name)
-    permuted = matrix[order][:, order].tocsc()
+    order, tiles, symbolic = _analysis(matrix, name)
     if name == "cholmod":
+        permuted = _whole_tiles(matrix, tiles, _block(matrix))[order][:, order].tocsc()
         try:
             factor = symbolic.cholesky(permuted)
         except _cholmod.CholmodNotPositiveDefiniteError as err:
             raise ValueError(f"the matrix is not positive definite: {err}") from None
         return Factor(factor.solve_A, order, name, factor.L().nnz)
+    permuted = matrix[order][:, order].tocsc()
     try:
         lu = sla.splu(permuted, permc_spec="NATURAL",
                       diag_pivot_thresh=0.0 if definite else 0.1,

@@ -137,3 +137,15 @@ def test_backends_agree_on_spectrum_and_spin(monkeypatch):
     assert np.allclose(s1.phi[2:4], s2.phi[2:4], atol=1e-8)
     assert np.allclose(p1.phi, p2.phi, atol=1e-8)
     assert np.allclose(v1, v2, atol=1e-8)
+
+
+def test_fairing_orders_each_pattern_once(solver, monkeypatch):
+    # every iteration of fair builds new matrices with the same patterns (the
+    # Eq. 26 pencil, the Poisson matrix): each pattern is ordered only once
+    calls = []
+    order = linalg.nested_dissection
+    monkeypatch.setattr(linalg, "nested_dissection",
+                        lambda *a, **kw: calls.append(a[0].shape) or order(*a, **kw))
+    linalg._ANALYSES.clear()
+    dirac.fair(shapes.icosphere(3), 3, progress=False)
+    assert len(calls) == len(set(calls)) == 2
