@@ -150,9 +150,8 @@ def _tiles(matrix, block):
     return np.unique((coo.row // block).astype(np.int64) * nodes + coo.col // block)
 
 
-def _pattern_key(matrix):
-    block = _block(matrix)
-    return _digest(_tiles(matrix, block), np.array([block, matrix.shape[0]]),
+def _pattern_key(matrix, tiles):
+    return _digest(tiles, np.array([_block(matrix), matrix.shape[0]]),
                    np.array(matrix.dtype.kind))
 
 
@@ -172,12 +171,12 @@ def _whole_tiles(matrix, tiles, block):
 def _analysis(matrix, name):
     """The ordering of ``matrix``'s pattern (CSR, canonical), its tiles and,
     for CHOLMOD, the symbolic factorisation; remembered for a few patterns."""
-    key = (name, _pattern_key(matrix))
+    block = _block(matrix)
+    tiles = _tiles(matrix, block)
+    key = (name, _pattern_key(matrix, tiles))
     if key in _ANALYSES:
         _ANALYSES.move_to_end(key)
         return _ANALYSES[key]
-    block = _block(matrix)
-    tiles = _tiles(matrix, block)
     order = nested_dissection(matrix, block=block)
     symbolic = None
     if name == "cholmod":

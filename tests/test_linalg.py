@@ -109,7 +109,8 @@ def test_factor_cache_keeps_the_last_matrix(solver):
     assert cache.factor(2 * A) is not first
     # the pattern's ordering (and symbolic analysis) is remembered
     keys = [key for key in linalg._ANALYSES if key[0] == solver]
-    assert len(keys) >= 1 and linalg._pattern_key(A) in [key[1] for key in keys]
+    key = linalg._pattern_key(A, linalg._tiles(A, 2))
+    assert key in [k[1] for k in keys]
 
 
 def test_single_threaded_limits_every_blas():
