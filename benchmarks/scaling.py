@@ -9,9 +9,10 @@ level 7) and every closed mesh of the registry, in a user's default
 environment (no thread variables), each route in its own process
 (:mod:`benchmarks.routes`): the Laplace spectrum and ``dirac.spectrum`` with
 each available backend. Results go to ``scaling.json`` as they come (a
-run that is stopped keeps what it measured), then a log-log plot with the
-exponents fitted to the icospheres of at least 5,000 faces to
-``scaling.png``.
+run that is stopped keeps what it measured), then a log-log plot of CPU
+time (less sensitive than wall time to other processes on the machine) and
+peak memory, with the exponents fitted to the icospheres of at least 5,000
+faces, to ``scaling.png``.
 """
 
 import argparse
@@ -60,7 +61,7 @@ def plot(rows, path):
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.5), dpi=150)
     for (route, solver), colour in zip(routes(), ("tab:blue", "tab:orange", "tab:green")):
         label = "Laplace (libigl + scipy)" if route == "laplace" else f"Dirac, {solver}"
-        for ax, key, unit in zip(axes, ("seconds", "peak_mib"), ("s", "MiB")):
+        for ax, key, unit in zip(axes, ("cpu_seconds", "peak_mib"), ("s", "MiB")):
             sel = [r for r in rows if r["route"] == route and r["solver"] == solver
                    and key in r]
             sphere = [r for r in sel if r["mesh"].startswith("icosphere")]
@@ -73,7 +74,7 @@ def plot(rows, path):
                       color=colour)
             ax.set_xlabel("faces")
             ax.set_ylabel(f"{key.replace('_mib', '').replace('_', ' ')} ({unit})")
-    axes[0].set_title("time, k = 50 (o icospheres, x registry meshes)")
+    axes[0].set_title("CPU time, k = 50 (o icospheres, x registry meshes)")
     axes[1].set_title("peak resident memory of the process")
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
@@ -110,7 +111,7 @@ def main(argv=None):
                 path.write_text(json.dumps({"setting": env, "rows": rows}, indent=1) + "\n")
     plot(rows, out / "scaling.png")
     for route, solver in routes():
-        for key in ("seconds", "peak_mib"):
+        for key in ("seconds", "cpu_seconds", "peak_mib"):
             fitted = fit(rows, route, solver, key)
             if fitted:
                 print(f"{route:<8} {solver or '':<8} {key:<9} ~ faces^{fitted[0]:.2f}")

@@ -130,7 +130,6 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         If the wanted eigenpairs do not converge within ``max_restarts``
         restarts; its ``values`` and ``vectors`` (n, p) are the Ritz pairs
         that did.
-
     """
     want = 2 * k
     b = int(block)
