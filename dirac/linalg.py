@@ -20,9 +20,11 @@ use. The ordering (the symbolic analysis, for CHOLMOD) of the last few
 sparsity patterns is remembered, so that a sequence of matrices with one
 pattern (the iterations of :func:`dirac.fair` and
 :func:`dirac.transfer_curvature_iterative`, several shifts or rho on one
-mesh) orders it once. A pattern is taken by its 2x2 quaternion blocks
-(scalar entries for real matrices), as entries that cancel exactly vary
-from one matrix of a mesh to the next.
+mesh) orders it once. For the ordering a pattern is taken by its 2x2
+quaternion blocks (scalar entries for real matrices), as entries that
+cancel exactly vary from one matrix of a mesh to the next; CHOLMOD's
+symbolic analysis, cheap once the order is known, follows the exact
+pattern.
 
 Indefinite matrices (a shift inside the spectrum) are factorised by SuperLU
 with threshold pivoting on the diagonal, whatever the backend.
@@ -51,7 +53,7 @@ __all__ = ["BACKENDS", "backend", "cholmod_available", "Factor", "FactorCache", 
 BACKENDS = ("cholmod", "superlu")
 """The factorisation backends, in order of preference."""
 
-_ANALYSES = OrderedDict()       # (backend, pattern digest) -> analysis, most recent last
+_ANALYSES = OrderedDict()       # (kind, pattern digest) -> analysis, most recent last
 _KEEP_ANALYSES = 8
 
 
@@ -155,37 +157,31 @@ def _pattern_key(matrix, tiles):
                    np.array(matrix.dtype.kind))
 
 
-def _whole_tiles(matrix, tiles, block):
-    """``matrix`` with every tile in ``tiles`` stored whole (explicit zeros),
-    so that CHOLMOD sees one pattern for all the matrices of a mesh."""
-    nodes = matrix.shape[0] // block
-    offsets = np.arange(block)
-    rows = ((tiles // nodes)[:, None, None] * block + offsets[:, None]).repeat(block, 2)
-    cols = ((tiles % nodes)[:, None, None] * block + offsets[None, :]).repeat(block, 1)
-    coo = matrix.tocoo()
-    return sp.coo_matrix((np.r_[coo.data, np.zeros(rows.size, dtype=matrix.dtype)],
-                          (np.r_[coo.row, rows.ravel()], np.r_[coo.col, cols.ravel()])),
-                         shape=matrix.shape).tocsr()
-
-
-def _analysis(matrix, name):
-    """The ordering of ``matrix``'s pattern (CSR, canonical), its tiles and,
-    for CHOLMOD, the symbolic factorisation; remembered for a few patterns."""
-    block = _block(matrix)
-    tiles = _tiles(matrix, block)
-    key = (name, _pattern_key(matrix, tiles))
+def _remember(key, make):
+    """The analysis under ``key``, made by ``make()`` unless remembered."""
     if key in _ANALYSES:
         _ANALYSES.move_to_end(key)
-        return _ANALYSES[key]
-    order = nested_dissection(matrix, block=block)
-    symbolic = None
-    if name == "cholmod":
-        permuted = _whole_tiles(matrix, tiles, block)[order][:, order].tocsc()
-        symbolic = _cholmod.analyze(permuted, mode="supernodal", ordering_method="natural")
-    _ANALYSES[key] = (order, tiles, symbolic)
-    while len(_ANALYSES) > _KEEP_ANALYSES:
-        _ANALYSES.popitem(last=False)
-    return order, tiles, symbolic
+    else:
+        _ANALYSES[key] = make()
+        while len(_ANALYSES) > _KEEP_ANALYSES:
+            _ANALYSES.popitem(last=False)
+    return _ANALYSES[key]
+
+
+def _ordering(matrix):
+    """The METIS order of ``matrix`` (CSR, canonical), remembered for the
+    pattern of its tiles."""
+    block = _block(matrix)
+    key = ("order", _pattern_key(matrix, _tiles(matrix, block)))
+    return _remember(key, lambda: nested_dissection(matrix, block=block))
+
+
+def _symbolic(permuted):
+    """CHOLMOD's symbolic factorisation of the (permuted, CSC) matrix,
+    remembered for its exact pattern: cheap once the order is known."""
+    key = ("cholmod", _digest(permuted.indptr, permuted.indices, np.array(permuted.dtype.kind)))
+    return _remember(key, lambda: _cholmod.analyze(permuted, mode="supernodal",
+                                                   ordering_method="natural"))
 
 
 def factorize(matrix, definite=True):
@@ -217,15 +213,14 @@ def factorize(matrix, definite=True):
     matrix = sp.csr_matrix(matrix)
     matrix.sum_duplicates()
     matrix.sort_indices()
-    order, tiles, symbolic = _analysis(matrix, name)
+    order = _ordering(matrix)
+    permuted = matrix[order][:, order].tocsc()
     if name == "cholmod":
-        permuted = _whole_tiles(matrix, tiles, _block(matrix))[order][:, order].tocsc()
         try:
-            factor = symbolic.cholesky(permuted)
+            factor = _symbolic(permuted).cholesky(permuted)
         except _cholmod.CholmodNotPositiveDefiniteError as err:
             raise ValueError(f"the matrix is not positive definite: {err}") from None
         return Factor(factor.solve_A, order, name, factor.L().nnz)
-    permuted = matrix[order][:, order].tocsc()
     try:
         lu = sla.splu(permuted, permc_spec="NATURAL",
                       diag_pivot_thresh=0.0 if definite else 0.1,

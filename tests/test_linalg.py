@@ -108,9 +108,9 @@ def test_factor_cache_keeps_the_last_matrix(solver):
     assert cache.factor(A.copy()) is first
     assert cache.factor(2 * A) is not first
     # the pattern's ordering (and symbolic analysis) is remembered
-    keys = [key for key in linalg._ANALYSES if key[0] == solver]
-    key = linalg._pattern_key(A, linalg._tiles(A, 2))
-    assert key in [k[1] for k in keys]
+    assert ("order", linalg._pattern_key(A, linalg._tiles(A, 2))) in linalg._ANALYSES
+    if solver == "cholmod":
+        assert any(key[0] == "cholmod" for key in linalg._ANALYSES)
 
 
 def test_single_threaded_limits_every_blas():
