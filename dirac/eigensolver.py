@@ -375,12 +375,15 @@ def rayleigh_ritz(Aop, Bop, Z, cutoff=1e-10):
     Gram matrix, leaving out the directions whose Gram eigenvalue is below
     ``cutoff`` times the largest (dependent columns, or the kernel of a
     semi-definite Bop). Returns the Ritz values (ascending) and the
-    Bop-orthonormal Ritz vectors (n, rank).
+    Bop-orthonormal Ritz vectors (n, rank). One BLAS thread, as in
+    :func:`eigenpairs`: with two, this step took 5.1 s instead of 0.9 s on
+    bunny_fine (k = 50) on the project's busy 2-core machine.
     """
-    G = Z.conj().T @ (Bop @ Z)
-    g, U = np.linalg.eigh(0.5 * (G + G.conj().T))
-    keep = g > cutoff * g.max()
-    basis = Z @ (U[:, keep] / np.sqrt(g[keep]))
-    T = basis.conj().T @ (Aop @ basis)
-    t, Y = np.linalg.eigh(0.5 * (T + T.conj().T))
-    return t, basis @ Y
+    with single_threaded():
+        G = Z.conj().T @ (Bop @ Z)
+        g, U = np.linalg.eigh(0.5 * (G + G.conj().T))
+        keep = g > cutoff * g.max()
+        basis = Z @ (U[:, keep] / np.sqrt(g[keep]))
+        T = basis.conj().T @ (Aop @ basis)
+        t, Y = np.linalg.eigh(0.5 * (T + T.conj().T))
+        return t, basis @ Y
