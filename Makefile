@@ -20,7 +20,7 @@ export OMP_NUM_THREADS ?= 1
 export OPENBLAS_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: venv data lint test figures benchmark clean
+.PHONY: venv data lint test figures benchmark scaling clean
 
 venv: $(STAMP)
 
@@ -42,17 +42,24 @@ lint: venv
 
 # Notebooks run in their fast setting and write their figures to a scratch
 # directory, so that the committed full-resolution figures stay as they are.
+# Both runs use every core (pytest-xdist), one BLAS thread per worker.
 test: venv data lint
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto
 	tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
 		DIRAC_FAST=1 DIRAC_FIGURES_DIR="$$tmp" \
-		$(BIN)/python -m pytest --nbmake --nbmake-kernel=python3 $(NOTEBOOKS)
+		$(BIN)/python -m pytest -n auto --nbmake --nbmake-kernel=python3 $(NOTEBOOKS)
 
 figures: venv data
 	$(BIN)/python -m dirac.repro
 
+# Each route in its own process, in the default environment and with one
+# thread (benchmarks/results/spectrum.json and .png); the scaling study up to
+# icosphere(7) takes about an hour (scaling.json and .png).
 benchmark: venv data
 	$(BIN)/python -m benchmarks.spectrum
+
+scaling: venv data
+	$(BIN)/python -m benchmarks.scaling
 
 # The site: built from the repository's files (nothing executed, nothing
 # fetched), warnings are errors.

@@ -33,7 +33,8 @@ import scipy.sparse as sp
 
 from . import quaternion as Q
 from .checks import check_array, check_choice, check_mesh, check_spin_operator
-from .eigensolver import ConvergenceError, FactorCache, J, eigenpairs, rayleigh_ritz
+from .eigensolver import ConvergenceError, J, eigenpairs, rayleigh_ritz
+from .linalg import FactorCache
 from .operators import averaging_matrix, dirac_operator, intrinsic_dirac, mass_matrix
 from .spin import _transform as _spin_transform
 
@@ -406,12 +407,10 @@ class DiracProblem:
             # its lumped form is positive definite and regularises safely
             self._N_lumped = sp.diags(np.asarray(abs(self._N).sum(axis=1)).ravel()).tocsr()
             self._labels = mesh.vertex_components
-            self._points = mesh.vertices
         else:
             self._A = sp.identity(2 * mesh.n_faces, format="csr")
             self._N = self._N_lumped = self._M.tocsr()
             self._labels = mesh.face_components
-            self._points = mesh.face_centroids
         self._cache = FactorCache()
 
     def __repr__(self):
@@ -478,8 +477,7 @@ class DiracProblem:
         while True:
             batch = min(batch, limit)
             s, Y = eigenpairs(L, self._M, batch, "the kernel of the face problem",
-                              self._points, sigma=-shift, definite_shift=True,
-                              cache=self._cache)
+                              sigma=-shift, definite_shift=True, cache=self._cache)
             Y = Y[:, s <= 1e-12 * scale]
             if Y.shape[1] < 2 * batch or batch == limit:
                 break
@@ -560,7 +558,7 @@ class DiracProblem:
             count = min(count, L.shape[0] // 2 - 1)
             mu, X = eigenpairs(R, Lreg, count,
                                f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
-                               self._points, cache=self._cache,
+                               cache=self._cache,
                                dense=8 * count >= L.shape[0] and L.shape[0] <= DENSE_MAX)
             # drop vectors whose face values vanish (A x ~ 0, e.g. the
             # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
@@ -629,8 +627,8 @@ class DiracProblem:
         B = self._B(rho)
         L = (B.conj().T @ B).tocsr()
         delta = 1e-8 * L.diagonal().real.sum() / self._N.diagonal().real.sum()
-        sig, X = eigenpairs(L, self._N, 1, "the singular problem (Eq. 27)", self._points,
-                            sigma=-delta, definite_shift=True, regulariser=self._N_lumped,
+        sig, X = eigenpairs(L, self._N, 1, "the singular problem (Eq. 27)", sigma=-delta,
+                            definite_shift=True, regulariser=self._N_lumped,
                             cache=self._cache)
         x = X[:, np.argmin(sig)][:, None]
         phi_x, phi_f = self.quaternions(x)

@@ -15,15 +15,13 @@ from pathlib import Path
 import numpy as np
 import scipy
 
-from .. import __version__, eigensolver
+from .. import __version__, linalg
 
 __all__ = ["environment", "environment_table"]
 
 PACKAGES = ("numpy", "scipy", "libigl", "matplotlib")
 """The distributions whose versions are recorded, besides Python and dirac."""
 
-DEFAULT_BACKEND = "superlu"
-"""The sparse solver when :mod:`dirac.eigensolver` names none (``BACKEND``)."""
 
 _PACKAGE_DIR = Path(__file__).resolve().parents[1]
 _GIT_TIMEOUT = 10.0          # seconds; a hung git must not hang a figure
@@ -103,8 +101,8 @@ def environment():
           dict of ``internal_api``, ``version``, ``architecture``,
           ``threading_layer`` and ``num_threads`` (None without
           threadpoolctl);
-        * ``solver_backend``: ``dirac.eigensolver.BACKEND`` if the solver
-          names its backend, else ``"superlu"``;
+        * ``solver_backend``: :func:`dirac.linalg.backend`, ``"cholmod"`` or
+          ``"superlu"``;
         * ``git_commit``: the 40-digit commit of the checkout the package is
           imported from, None outside a git checkout (never an exception);
         * ``git_dirty``: whether tracked files outside ``figures/`` differ
@@ -115,7 +113,7 @@ def environment():
     record.update((name, _version(name)) for name in PACKAGES)
     record["blas"] = {"numpy": _build_blas(np), "scipy": _build_blas(scipy),
                       "loaded": _loaded_blas()}
-    record["solver_backend"] = str(getattr(eigensolver, "BACKEND", DEFAULT_BACKEND))
+    record["solver_backend"] = linalg.backend()
     record["git_commit"] = commit
     record["git_dirty"] = dirty
     return record
