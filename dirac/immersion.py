@@ -41,7 +41,7 @@ def _check_immersable(mesh):
 
 # ----------------------------------------------------------------------
 # Dirac immersions and fairing (Sec. 5.3)
-def _positive_eigenpair(problem, k):
+def _positive_eigenpair(problem, k, progress=False):
     """Eigenvalue and face eigenfunction of the k-th smallest positive
     eigenvalue of the intrinsic operator, counted with multiplicity."""
     limit = problem.max_k
@@ -51,7 +51,7 @@ def _positive_eigenpair(problem, k):
                          f"at best), got {k}")
     wanted = min(2 * k, limit)
     while True:
-        s = problem.spectrum(wanted)
+        s = problem.spectrum(wanted, progress=progress)
         positive = np.flatnonzero(s.values > 0)
         if positive.size >= k:
             p = positive[k - 1]
@@ -62,14 +62,15 @@ def _positive_eigenpair(problem, k):
         wanted = min(2 * wanted, limit)
 
 
-def _immersion(mesh, k, method, averaging, ill_posed):
+def _immersion(mesh, k, method, averaging, ill_posed, progress=False):
     problem = DiracProblem(mesh, operator="intrinsic", method=method, averaging=averaging,
                            ill_posed=ill_posed)
-    value, phi = _positive_eigenpair(problem, k)
+    value, phi = _positive_eigenpair(problem, k, progress)
     return replace(_transform(mesh, phi, "intrinsic"), eigenvalue=value)
 
 
-def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="warn"):
+def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="warn",
+                    progress=False):
     """The k-th Dirac immersion (Sec. 5.3, Figs. 8, 9, 11).
 
     The spin transformation (Eq. 21) by the eigenfunction of the k-th
@@ -96,6 +97,8 @@ def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="wa
         code, plain for the extrinsic one).
     ill_posed : {"warn", "ignore", "raise"}
         As in :class:`dirac.DiracProblem`.
+    progress : bool
+        Show the eigensolver's progress (:meth:`dirac.DiracProblem.spectrum`).
 
     Returns
     -------
@@ -112,7 +115,7 @@ def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="wa
     """
     k = check_int("k", k, 1)
     _check_immersable(mesh)
-    return _immersion(mesh, k, method, averaging, ill_posed)
+    return _immersion(mesh, k, method, averaging, ill_posed, progress)
 
 
 def fair(mesh, iterations, *, method="auto", averaging="auto", ill_posed="warn",

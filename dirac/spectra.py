@@ -30,6 +30,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
+from tqdm.auto import tqdm
 
 from . import quaternion as Q
 from .checks import check_array, check_choice, check_mesh, check_spin_operator
@@ -494,7 +495,7 @@ class DiracProblem:
         return Q.from_complex(X.T), Q.from_complex((self._A @ X).T)
 
     # ------------------------------------------------------------------
-    def spectrum(self, k, *, rho=None):
+    def spectrum(self, k, *, rho=None, progress=False):
         """The k eigenvalues of smallest magnitude (Eq. 26 or Eq. 25).
 
         Parameters
@@ -504,6 +505,9 @@ class DiracProblem:
             quaternionic multiplicity).
         rho : (m,) float array, optional
             Integrated curvature (units of length): ``D~ = D - diag(rho)``.
+        progress : bool
+            Show a tqdm bar of the converged eigenpairs while the eigensolver
+            runs (the long part on large meshes).
 
         Returns
         -------
@@ -554,11 +558,18 @@ class DiracProblem:
         need = k - kernel.shape[1] // 2
         X = np.zeros((L.shape[0], 0), dtype=complex)
         count = need + 2       # a margin, so that no cluster is cut at the boundary
+        bar = tqdm(total=need, desc="eigenpairs", unit="pair", disable=not progress or need <= 0,
+                   leave=False)
+
+        def report(converged, wanted):
+            bar.total = wanted
+            bar.update(max(min(converged, wanted) - bar.n, 0))
+
         while need > 0:
             count = min(count, L.shape[0] // 2 - 1)
             mu, X = eigenpairs(R, Lreg, count,
                                f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
-                               cache=self._cache,
+                               cache=self._cache, progress=report,
                                dense=8 * count >= L.shape[0] and L.shape[0] <= DENSE_MAX)
             # drop vectors whose face values vanish (A x ~ 0, e.g. the
             # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
@@ -570,6 +581,7 @@ class DiracProblem:
                 X = X[:, good]
                 break
             count += need + (~good).sum() // 2
+        bar.close()
         X = np.concatenate([X, harmonic], axis=1)
         lam = np.zeros(0)
         if X.shape[1]:
@@ -665,19 +677,20 @@ class DiracProblem:
 
 
 def spectrum(mesh, k, *, rho=None, operator="intrinsic", method="auto", averaging="auto",
-             ill_posed="warn"):
+             ill_posed="warn", progress=False):
     """The k eigenvalues of smallest magnitude of a Dirac operator.
 
     ``DiracProblem(mesh, operator=..., method=..., averaging=...,
-    ill_posed=...).spectrum(k, rho=rho)``: see :class:`DiracProblem` for the
-    options and :meth:`DiracProblem.spectrum` for the solve.
+    ill_posed=...).spectrum(k, rho=rho, progress=progress)``: see
+    :class:`DiracProblem` for the options and :meth:`DiracProblem.spectrum`
+    for the solve.
 
     Returns
     -------
     Spectrum
     """
     return DiracProblem(mesh, operator=operator, method=method, averaging=averaging,
-                        ill_posed=ill_posed).spectrum(k, rho=rho)
+                        ill_posed=ill_posed).spectrum(k, rho=rho, progress=progress)
 
 
 def solve_spin(mesh, rho, *, operator="intrinsic", method="auto", averaging="auto",

@@ -436,3 +436,12 @@ def test_averaging_auto_is_covariant_for_the_intrinsic_operator_only():
     first = {av: dirac.dirac_immersion(lumpy, averaging=av).eigenvalue
              for av in ("covariant", "plain")}
     assert abs(first["covariant"] - 1) < 0.01 and abs(first["plain"] - 1) > 0.3
+
+
+def test_progress_shows_the_converged_pairs_and_changes_nothing(capsys):
+    mesh = shapes.noisy_sphere(3, 0.1, seed=4)           # the iterative route
+    quiet = dirac.spectrum(mesh, 4)
+    shown = dirac.spectrum(mesh, 4, progress=True)
+    err = capsys.readouterr().err
+    assert "eigenpairs" in err and "6/6" in err           # k + the margin of 2
+    assert np.array_equal(quiet.values, shown.values) and np.array_equal(quiet.phi, shown.phi)
