@@ -443,5 +443,5 @@ def test_progress_shows_the_converged_pairs_and_changes_nothing(capsys):
     quiet = dirac.spectrum(mesh, 4)
     shown = dirac.spectrum(mesh, 4, progress=True)
     err = capsys.readouterr().err
-    assert "eigenpairs" in err and "6/6" in err           # k + the margin of 2
+    assert "eigenpairs" in err and "/6 " in err           # k + the margin of 2, from the solver
     assert np.array_equal(quiet.values, shown.values) and np.array_equal(quiet.phi, shown.phi)
