@@ -24,12 +24,20 @@ def check_number(name, value, low=-np.inf, high=np.inf, closed=(True, True)):
     return float(value)
 
 
-def check_mesh(mesh, name="mesh", triangles_for=None):
+def check_mesh(mesh, name="mesh", triangles_for=None, interior_edges=False):
     """``mesh`` if it is a :class:`dirac.Mesh` (TypeError naming it otherwise);
     with ``triangles_for``, the name of what needs them, also a triangle mesh
-    (ValueError otherwise)."""
+    (ValueError otherwise); with ``interior_edges``, a mesh with at least one
+    interior edge, across which the Dirac operators couple faces (ValueError
+    otherwise: on a single triangle they vanish)."""
     if not isinstance(mesh, Mesh):
         raise TypeError(f"{name} must be a dirac.Mesh, got {type(mesh).__name__}")
+    if interior_edges and mesh.dual_faces.shape[0] == 0:
+        raise ValueError(
+            f"the {name} has no interior edges ({mesh.n_faces} "
+            f"{'face' if mesh.n_faces == 1 else 'faces, none sharing an edge'}): the Dirac "
+            "operators couple faces across interior edges only (Eqs. 13, 19) and vanish "
+            "here, so there is no spectrum or spin transformation to compute")
     if triangles_for is not None and not mesh.is_triangle_mesh:
         raise ValueError(f"{triangles_for} is defined on triangle meshes only; this mesh has "
                          f"faces of sizes {sorted(set(mesh.face_sizes.tolist()))} "

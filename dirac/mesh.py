@@ -7,17 +7,31 @@ bending angles) is computed there, vectorised, and stored read-only.
 Conventions (SPEC.md, "Meshes and nets"): every interior edge is shared by
 exactly two faces i, j. Seen from face i, the edge vector is
 ``e_ij = v_b - v_a`` where a -> b is the order in which the edge appears in
-face i's boundary loop; then e_ji = -e_ij.
+face i's boundary loop; then e_ji = -e_ij. Closed surfaces are oriented
+outward: their loops run counter-clockwise seen from outside, so that the
+faces enclose a positive signed volume.
 """
 
+import warnings
 from functools import cached_property, wraps
 
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["Mesh"]
+__all__ = ["Mesh", "OrientationWarning", "fan_triangles"]
 
 _MAX_LISTED = 5
+# Products of up to four lengths (areas squared) must stay inside the normal
+# range of double precision, 1e-308 to 1e308: spectra are exact to 1e-15 for
+# extents from 1e-76 to 1e76 and fail beyond 1e-80 and 1e100.
+_EXTENT_RANGE = (1e-50, 1e50)
+# A closed component is inward when its signed volume is below -1e-8 times
+# the sum of the absolute values of its terms (round-off is ~1e-16 of it).
+_INWARD_TOLERANCE = 1e-8
+
+
+class OrientationWarning(UserWarning):
+    """A closed component of a mesh is oriented inward (negative signed volume)."""
 
 
 def _read_only(method):
@@ -59,6 +73,41 @@ def _read_faces(faces):
     return arr.reshape(-1), sizes
 
 
+def fan_triangles(corners, sizes):
+    """Fan triangulation of polygons given as concatenated loops.
+
+    Parameters
+    ----------
+    corners : (C,) int array
+        Vertex of each corner, the faces' loops concatenated.
+    sizes : (m,) int array
+        Number of corners of each face (sum C).
+
+    Returns
+    -------
+    (T, 3) int array
+        ``(v_0, v_j, v_j+1)`` for j = 1 .. k-2 of each k-gon, in face order.
+    """
+    corners, sizes = np.asarray(corners, dtype=np.int64), np.asarray(sizes, dtype=np.int64)
+    start = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+    face = np.repeat(np.arange(sizes.size), sizes)
+    local = np.arange(corners.size) - start[face]
+    fan = np.flatnonzero((local >= 1) & (local <= sizes[face] - 2))
+    return np.stack([corners[start[face[fan]]], corners[fan], corners[fan + 1]], axis=1)
+
+
+def _check_extent(V):
+    """ValueError for vertex positions outside the range the numerics handle."""
+    extent = float(np.ptp(V, axis=0).max()) if V.shape[0] > 1 else 0.0
+    low, high = _EXTENT_RANGE
+    if extent and not low <= extent <= high:
+        raise ValueError(
+            f"the mesh's extent {extent:.3g} (largest side of its bounding box) is outside "
+            f"[{low:g}, {high:g}]: products of areas would leave the range of double "
+            "precision. Rescale the vertices (eigenvalues scale as 1/length, the "
+            "Willmore energy is scale invariant)")
+
+
 def as_vertices(V):
     """V as an (n, 3) float64 array; TypeError/ValueError for other input."""
     V = np.asarray(V)
@@ -97,42 +146,57 @@ class Mesh:
     Parameters
     ----------
     V : (n, 3) array_like of float
-        Vertex positions.
+        Vertex positions; the largest side of the bounding box must lie in
+        [1e-50, 1e50] (rescale otherwise: eigenvalues scale as 1/length).
     F : (m, k) array_like of int, or sequence of index sequences
         Faces as vertex loops: triangles (m, 3), k-gons (m, k), or a list of
         polygons of mixed sizes. The loop order gives the orientation; for
         closed surfaces it must be outward (positive mean curvature on
-        convex parts).
+        convex parts, positive signed volume).
+    outward : bool
+        Reverse the loops of closed components that are oriented inward
+        (enclose a negative signed volume), with an
+        :class:`OrientationWarning` saying which. Default False: they are
+        kept as given, with an :class:`OrientationWarning` (their mean
+        curvature and Dirac spectrum come out negated; turn the warning into
+        an error with ``warnings.simplefilter("error", OrientationWarning)``).
 
     Raises
     ------
     ValueError
-        For non-finite coordinates, indices out of range, faces with fewer
-        than 3 or repeated vertices, zero-area faces, non-manifold edges,
+        For non-finite coordinates, an extent outside [1e-50, 1e50], indices
+        out of range, faces with fewer than 3 or repeated vertices, zero-area
+        faces, non-manifold edges, non-manifold vertices (where separate fans
+        of faces meet at one vertex: two cones touching at their apex),
         inconsistently oriented neighbours, vertices used by no face, and
-        empty meshes. The message names the offending faces or edges.
+        empty meshes. The message names the offending faces, edges or
+        vertices, and :func:`dirac.repair` fixes most of them.
 
     Notes
     -----
     Open meshes (with boundary) and meshes of several components are
     accepted. All properties are read-only numpy arrays.
+    Faces of area at most ``1e-14 * extent**2`` count as degenerate here;
+    :meth:`with_vertices` (new positions for the same connectivity, e.g.
+    the result of a spin transformation) only needs positive areas.
     """
 
-    def __init__(self, V, F):
+    def __init__(self, V, F, outward=False):
         V = as_vertices(V)
         if V.shape[0] == 0:
             raise ValueError("the mesh is empty: V has no vertices")
         bad = np.flatnonzero(~np.all(np.isfinite(V), axis=1))
         if bad.size:
             raise ValueError(f"V has non-finite coordinates at vertices {_listing(bad)}")
+        _check_extent(V)
 
         corners, sizes = _read_faces(F)
         if sizes.size == 0:
             raise ValueError("the mesh is empty: F has no faces")
         corners = np.asarray(corners)
-        if corners.size and not np.issubdtype(corners.dtype, np.integer):
-            if not np.all(np.equal(np.mod(corners, 1), 0)):
-                raise TypeError("F must hold integer vertex indices")
+        if (corners.size and not np.issubdtype(corners.dtype, np.integer)
+                and not np.all(np.equal(np.mod(corners, 1), 0))):
+            raise TypeError("F must hold integer vertex indices")
         corners = corners.astype(np.int64)
         small = np.flatnonzero(sizes < 3)
         if small.size:
@@ -142,19 +206,14 @@ class Mesh:
             raise ValueError(
                 f"F has vertex indices out of range [0, {V.shape[0]}): "
                 f"{_listing(np.unique(corners[out]))}")
-
-        n_faces = sizes.size
-        start = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-        corner_face = np.repeat(np.arange(n_faces), sizes)
-        local = np.arange(corners.size) - start[corner_face]
-        nxt = start[corner_face] + (local + 1) % sizes[corner_face]
+        self._set_faces(V, corners, sizes)
 
         # repeated vertex within a face
-        key = corner_face * V.shape[0] + corners
+        key = self._corner_face * V.shape[0] + corners
         order = np.argsort(key, kind="stable")
         dup = np.flatnonzero(np.diff(key[order]) == 0)
         if dup.size:
-            faces_bad = np.unique(corner_face[order[dup]])
+            faces_bad = np.unique(self._corner_face[order[dup]])
             raise ValueError(f"faces {_listing(faces_bad)} repeat a vertex")
 
         unused = np.setdiff1d(np.arange(V.shape[0]), corners)
@@ -163,6 +222,21 @@ class Mesh:
                 f"vertices {_listing(unused)} are used by no face; remove them "
                 "(e.g. igl.remove_unreferenced or dirac.repair)")
 
+        area = self.face_areas
+        scale = np.ptp(V, axis=0).max() if V.shape[0] > 1 else 1.0
+        tiny = np.flatnonzero(area <= 1e-14 * max(scale, 1e-300) ** 2)
+        if tiny.size:
+            raise ValueError(f"faces {_listing(tiny)} have zero area (degenerate)")
+        self._build_edges()
+        self._check_vertex_fans()
+        self._check_orientation(outward)
+
+    def _set_faces(self, V, corners, sizes):
+        """Store positions and loops, with the corner arrays derived from them."""
+        start = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        corner_face = np.repeat(np.arange(sizes.size), sizes)
+        local = np.arange(corners.size) - start[corner_face]
+        nxt = start[corner_face] + (local + 1) % sizes[corner_face]
         self._V = V
         self._corners = corners
         self._corner_face = corner_face
@@ -171,13 +245,6 @@ class Mesh:
         self._start = start
         for a in (V, corners, corner_face, nxt, sizes, start):
             a.setflags(write=False)
-
-        area = self.face_areas
-        scale = np.ptp(V, axis=0).max() if V.shape[0] > 1 else 1.0
-        tiny = np.flatnonzero(area <= 1e-14 * max(scale, 1e-300) ** 2)
-        if tiny.size:
-            raise ValueError(f"faces {_listing(tiny)} have zero area (degenerate)")
-        self._build_edges()
 
     # ------------------------------------------------------------------
     # topology
@@ -224,6 +291,75 @@ class Mesh:
         self._boundary_halfedge = order[starts[~pair]]
         for arr in (self._dual_halfedge, self._boundary_halfedge):
             arr.setflags(write=False)
+
+    def _check_vertex_fans(self):
+        """ValueError naming the vertices where separate fans of faces meet.
+
+        The corners at one vertex are linked across the interior edges they
+        share (an edge a -> b of face i and b -> a of face j link the corners
+        at a, and those at b); a manifold vertex has a single fan.
+        """
+        h1, h2 = self._dual_halfedge.T
+        nxt = self._corner_next
+        n = self._corners.size
+        links = sp.coo_matrix((np.ones(2 * h1.size), (np.concatenate([h1, nxt[h1]]),
+                                                      np.concatenate([nxt[h2], h2]))),
+                              shape=(n, n))
+        n_fans, fan = sp.csgraph.connected_components(links, directed=False)
+        fan_vertex = np.zeros(n_fans, dtype=np.int64)
+        fan_vertex[fan] = self._corners
+        fans = np.bincount(fan_vertex, minlength=self.n_vertices)
+        bad = np.flatnonzero(fans > 1)
+        if bad.size:
+            raise ValueError(
+                "non-manifold vertices (separate fans of faces meet there, as at the "
+                "apex of two touching cones): "
+                + _listing(f"{v} ({fans[v]} fans)" for v in bad)
+                + ". Split them, e.g. with dirac.repair(V, F).")
+
+    def _check_orientation(self, outward):
+        """Warn about closed components enclosing a negative signed volume
+        (sum over faces of <vector area, centroid - c> / 3, c the component's
+        vertex centroid), and reverse them if ``outward``."""
+        comp = self.face_components
+        n_comp = int(comp.max()) + 1
+        closed = np.ones(n_comp, dtype=bool)
+        closed[comp[self.boundary_edge_faces]] = False
+        count = np.bincount(self.vertex_components, minlength=n_comp)[:, None]
+        centre = np.zeros((n_comp, 3))
+        np.add.at(centre, self.vertex_components, self._V)
+        centre /= count
+        terms = np.sum(self.vector_areas * (self.face_centroids - centre[comp]), axis=1) / 3
+        volume = np.bincount(comp, terms, minlength=n_comp)
+        size = np.bincount(comp, np.abs(terms), minlength=n_comp)
+        inward = np.flatnonzero(closed & (volume < -_INWARD_TOLERANCE * size))
+        if inward.size == 0:
+            return
+        n_faces = np.bincount(comp, minlength=n_comp)
+        which = (("closed component " if inward.size == 1 else "closed components ")
+                 + _listing(f"{c} ({n_faces[c]} faces, signed volume {volume[c]:.4g})"
+                            for c in inward))
+        verb = "is" if inward.size == 1 else "are"
+        if not outward:
+            warnings.warn(
+                f"{which} {verb} oriented inward: mean curvature, bending angles and "
+                "Dirac spectra come out negated against the outward mesh. Reverse "
+                "the faces (F[:, ::-1]), pass outward=True, or use dirac.repair(V, F)",
+                OrientationWarning, stacklevel=3)
+            return
+        flip = np.isin(self._corner_face, np.flatnonzero(np.isin(comp, inward)))
+        f = self._corner_face
+        local = np.arange(self._corners.size) - self._start[f]
+        mirror = self._start[f] + self._sizes[f] - 1 - local
+        corners = self._corners.copy()
+        corners[flip] = self._corners[mirror[flip]]
+        for name in [k for k in self.__dict__ if not k.startswith("_")]:
+            del self.__dict__[name]             # cached properties of the old loops
+        self._set_faces(self._V, corners, self._sizes)
+        self._build_edges()
+        was, its = ("was", "its") if inward.size == 1 else ("were", "their")
+        warnings.warn(f"{which} {was} oriented inward; {its} faces have been reversed",
+                      OrientationWarning, stacklevel=3)
 
     @property
     def vertices(self):
@@ -272,14 +408,11 @@ class Mesh:
     @_read_only
     def triangles(self):
         """(T, 3) int array: fan triangulation of the faces (the faces themselves
-        for a triangle mesh), for libigl routines that need triangles."""
+        for a triangle mesh, see :func:`fan_triangles`), for libigl routines
+        that need triangles."""
         if self.is_triangle_mesh:
             return self.faces
-        c0 = self._start[self._corner_face]
-        fan = np.flatnonzero((self._corners != self._corners[c0])
-                             & (self._corner_next != c0))
-        return np.stack([self._corners[c0[fan]], self._corners[fan],
-                         self._corners[self._corner_next[fan]]], axis=1)
+        return fan_triangles(self._corners, self._sizes)
 
     # ------------------------------------------------------------------
     # geometry
@@ -399,7 +532,7 @@ class Mesh:
             return 0
         g = sp.coo_matrix((np.ones(len(be)), (be[:, 0], be[:, 1])),
                           shape=(self.n_vertices,) * 2)
-        n, labels = sp.csgraph.connected_components(g, directed=False)
+        labels = sp.csgraph.connected_components(g, directed=False)[1]
         return int(np.unique(labels[np.unique(be)]).size)
 
     @_read_only
@@ -438,12 +571,59 @@ class Mesh:
                 and self.n_boundary_loops <= 1)
 
     # ------------------------------------------------------------------
+    # what depends on the connectivity only, shared by with_vertices
+    _TOPOLOGY = ("_corners", "_corner_face", "_corner_next", "_sizes", "_start",
+                 "_dual_halfedge", "_boundary_halfedge", "faces", "triangles",
+                 "dual_faces", "dual_edge_vertices", "boundary_edges",
+                 "boundary_edge_faces", "edges", "n_boundary_loops", "face_components",
+                 "vertex_components")
+
     def with_vertices(self, V):
-        """A new Mesh with the same faces and new positions V (n, 3)."""
-        V = np.asarray(V, dtype=float)
+        """The same faces with new positions V, e.g. a deformation's result.
+
+        The connectivity is already validated, so nothing of it is
+        recomputed (manifoldness, orientation consistency, components and
+        dual edges are shared with this mesh). V itself must be finite, with
+        an extent in [1e-50, 1e50], and give every face a strictly positive
+        area and every interior edge a positive length: tiny faces, which
+        ``Mesh(V, F)`` rejects below ``1e-14 * extent**2``, are accepted, as
+        spin transformations produce them. The orientation of closed
+        components is not checked again (a mirror image comes back inward).
+
+        Parameters
+        ----------
+        V : (n, 3) array_like of float
+            New positions, n = ``self.n_vertices``.
+
+        Returns
+        -------
+        Mesh
+
+        Raises
+        ------
+        ValueError
+            For the wrong shape, non-finite positions, an extent out of range,
+            faces of zero area or edges of zero length.
+        """
+        V = as_vertices(V)
         if V.shape != self._V.shape:
             raise ValueError(f"V must have shape {self._V.shape}, got {V.shape}")
-        return Mesh(V, self.faces)
+        bad = np.flatnonzero(~np.all(np.isfinite(V), axis=1))
+        if bad.size:
+            raise ValueError(f"V has non-finite coordinates at vertices {_listing(bad)}")
+        _check_extent(V)
+        out = object.__new__(Mesh)
+        out.__dict__.update({k: self.__dict__[k] for k in self._TOPOLOGY if k in self.__dict__})
+        V.setflags(write=False)
+        out._V = V
+        zero = np.flatnonzero(~(out.face_areas > 0))
+        if zero.size:
+            raise ValueError(f"faces {_listing(zero)} have zero area (degenerate)")
+        short = np.flatnonzero(~(out.edge_lengths > 0))
+        if short.size:
+            raise ValueError(f"interior edges {_listing(out.dual_edge_vertices[short].tolist())} "
+                             "have zero length")
+        return out
 
     def __repr__(self):
         kind = "triangles" if self.is_triangle_mesh else "polygons"

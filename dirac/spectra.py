@@ -244,7 +244,7 @@ class _Problem:
     the face method), with B = D~ A."""
 
     def __init__(self, mesh, operator, method, rho, averaging):
-        check_mesh(mesh)
+        check_mesh(mesh, interior_edges=True)
         method = resolve_method(mesh, method)
         check_choice("averaging", averaging, _AVERAGING)
         rho = _check_rho(mesh, rho)

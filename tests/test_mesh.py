@@ -1,13 +1,14 @@
 """Tests for dirac.mesh: validation, topology, dual edges, normals, bending angles."""
 
 import re
+import warnings
 
 import igl
 import numpy as np
 import pytest
 
 from dirac import load_mesh, shapes
-from dirac.mesh import Mesh
+from dirac.mesh import Mesh, OrientationWarning, fan_triangles
 from helpers import random_rotation
 
 
@@ -234,7 +235,8 @@ def test_bending_angles_positive_on_convex_mesh():
 
 def test_bending_angles_negative_after_reversing_faces():
     m = shapes.icosphere(2)
-    r = Mesh(m.vertices, np.array(m.faces)[:, ::-1])
+    with pytest.warns(OrientationWarning, match="oriented inward"):
+        r = Mesh(m.vertices, np.array(m.faces)[:, ::-1])
     assert np.all(r.bending_angles < 0)
     assert np.allclose(np.sort(r.bending_angles), np.sort(-m.bending_angles))
     assert np.allclose(r.face_normals, -m.face_normals)
@@ -363,3 +365,194 @@ def test_camel_gallop_01_is_rejected_as_non_manifold():
     with pytest.raises(ValueError, match="non-manifold edges") as err:
         load_mesh("camel_gallop_01")
     assert re.search(r"\(\d+, \d+\) in faces \[\d+, \d+, \d+", str(err.value))
+
+
+# ----------------------------------------------------------------------
+# non-manifold vertices
+def cone(height, n=8):
+    """An apex at the origin over a regular n-gon at z = height, closed by a
+    tip at the centre of the n-gon's plane: (V, F), apex first, outward."""
+    t = 2 * np.pi * np.arange(n) / n
+    ring = np.stack([np.cos(t), np.sin(t), np.full(n, height)], axis=1)
+    V = np.vstack([[0.0, 0, 0], ring, [0, 0, 1.5 * height]])
+    i = np.arange(n)
+    F = np.vstack([np.stack([np.zeros(n, int), 1 + (i + 1) % n, 1 + i], axis=1),
+                   np.stack([np.full(n, n + 1), 1 + i, 1 + (i + 1) % n], axis=1)])
+    return V, F if height > 0 else F[:, ::-1]
+
+
+def two_cones():
+    """Two closed cones touching at their apex, vertex 0: a non-manifold vertex
+    (two fans of faces) on an edge-manifold surface."""
+    (Va, Fa), (Vb, Fb) = cone(1.0), cone(-1.0)
+    Fb = np.where(Fb == 0, 0, Fb + len(Va) - 1)
+    return np.vstack([Va, Vb[1:]]), np.vstack([Fa, Fb])
+
+
+def pinched_sphere():
+    """A UV sphere whose poles are merged into one vertex (the last)."""
+    s = shapes.uv_sphere(8, 12)
+    V, F = np.array(s.vertices), np.array(s.faces)
+    north, south = np.argmax(V[:, 2]), np.argmin(V[:, 2])
+    V, F = igl.remove_unreferenced(V, np.where(F == south, north, F))[:2]
+    return np.array(V), np.array(F)
+
+
+@pytest.mark.parametrize("make, vertex", [(two_cones, 0), (pinched_sphere, None)],
+                         ids=["two cones", "pinched sphere"])
+def test_non_manifold_vertex_is_named(make, vertex):
+    V, F = make()
+    assert igl.is_edge_manifold(F)[0]          # only the vertex is non-manifold
+    if vertex is None:                         # the merged pole
+        vertex = int(np.flatnonzero(~np.asarray(igl.is_vertex_manifold(F)).ravel())[0])
+    with pytest.raises(ValueError, match=rf"non-manifold vertices .*: {vertex} \(2 fans\)"
+                                         r".*dirac\.repair"):
+        Mesh(V, F)
+
+
+def test_bowtie_of_two_open_triangles_is_non_manifold():
+    V = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [-1, 0, 0], [0, -1, 0]])
+    with pytest.raises(ValueError, match=r"non-manifold vertices .*: 0 \(2 fans\)"):
+        Mesh(V, [[0, 1, 2], [0, 3, 4]])
+    # the same triangles glued along an edge are a manifold disk
+    assert Mesh(V[:4], [[0, 1, 2], [0, 2, 3]]).n_boundary_loops == 1
+
+
+def test_fans_counted_per_vertex_on_quads_and_boundaries():
+    """A quad strip and an open fan around a vertex are manifold everywhere."""
+    assert Mesh(*cube()).is_closed
+    t = np.linspace(0, np.pi, 5)
+    V = np.vstack([[0.0, 0, 0], np.stack([np.cos(t), np.sin(t), 0 * t], axis=1)])
+    fan = Mesh(V, [[0, i, i + 1] for i in range(1, 5)])
+    assert fan.n_boundary_loops == 1 and fan.genus == 0
+
+
+# ----------------------------------------------------------------------
+# orientation of closed components
+def test_inward_closed_mesh_warns_and_can_be_turned_outward():
+    m = shapes.noisy_sphere(2, 0.1, seed=2)
+    F = np.array(m.faces)
+    with pytest.warns(OrientationWarning, match=r"closed component 0 \(320 faces, "
+                                                 r"signed volume -\d.*oriented inward"):
+        inward = Mesh(m.vertices, F[:, ::-1])
+    assert np.allclose(inward.bending_angles, -m.bending_angles, rtol=0, atol=1e-13)
+    with pytest.warns(OrientationWarning, match="faces have been reversed"):
+        fixed = Mesh(m.vertices, F[:, ::-1], outward=True)
+    assert np.array_equal(fixed.faces, F) and np.array_equal(fixed.dual_faces, m.dual_faces)
+    assert np.allclose(fixed.bending_angles, m.bending_angles, rtol=0, atol=1e-13)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", OrientationWarning)
+        Mesh(m.vertices, F, outward=True)          # outward already: silent
+
+
+def test_only_the_inward_component_is_reversed():
+    V, F = octahedron()
+    V2 = np.vstack([V, V + 3.0])
+    with pytest.warns(OrientationWarning, match=r"closed component 1 \(8 faces"):
+        m = Mesh(V2, np.vstack([F, F[:, ::-1] + 6]), outward=True)
+    assert np.all(m.bending_angles > 0)
+    assert np.array_equal(m.faces, np.vstack([F, F + 6]))
+    # polygons: every loop of the inward cube is reversed, whatever its size
+    Vc, Fc = cube()
+    loops = [list(f) for f in np.delete(Fc, 1, axis=0)] + [[4, 5, 7], [4, 7, 6]]
+    with pytest.warns(OrientationWarning):
+        q = Mesh(Vc, [f[::-1] for f in loops], outward=True)
+    assert all(list(a) == b for a, b in zip(q.faces, loops))
+
+
+@pytest.mark.parametrize("mesh", [
+    shapes.torus(cross_section="figure8"),                 # immersed, signed volume 0
+    shapes.folded_plane(5, folds=1),                       # open: no inside to point to
+], ids=["figure-eight torus", "open plane"])
+def test_no_orientation_warning_without_a_negative_volume(mesh):
+    """Either orientation: an open mesh has no inside, and the figure-eight
+    torus encloses as much volume with one sign as with the other."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", OrientationWarning)
+        for F in (mesh.faces, mesh.faces[:, ::-1]):
+            Mesh(mesh.vertices, F)
+
+
+def test_pillow_has_zero_volume_and_is_accepted():
+    """A triangle and its reverse: closed, manifold, zero signed volume."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", OrientationWarning)
+        pillow = Mesh(np.eye(3), [[0, 1, 2], [0, 2, 1]])
+    assert pillow.is_closed and np.allclose(np.abs(pillow.bending_angles), np.pi)
+
+
+# ----------------------------------------------------------------------
+# extent: products of lengths must stay inside double precision
+@pytest.mark.parametrize("scale", [1e-80, 1e-60, 1e60, 1e100])
+def test_extent_out_of_range_is_refused(scale):
+    m = shapes.icosphere(1)
+    with pytest.raises(ValueError, match="extent .* outside \\[1e-50, 1e\\+50\\].*Rescale"):
+        Mesh(scale * m.vertices, m.faces)
+    with pytest.raises(ValueError, match="extent"):
+        m.with_vertices(scale * m.vertices)
+
+
+@pytest.mark.parametrize("scale", [1e-45, 1e45])
+def test_extent_in_range_keeps_the_numbers(scale):
+    """At the ends of the accepted range, areas scale as length^2 and bending
+    angles are unchanged to round-off."""
+    m = shapes.noisy_sphere(1, 0.1, seed=0)
+    s = Mesh(scale * m.vertices, m.faces)
+    assert np.allclose(s.face_areas / scale ** 2, m.face_areas, rtol=1e-13, atol=0)
+    assert np.allclose(s.bending_angles, m.bending_angles, rtol=0, atol=1e-13)
+
+
+# ----------------------------------------------------------------------
+# with_vertices: new positions, the same (validated) connectivity
+def test_with_vertices_accepts_tiny_faces_that_mesh_rejects():
+    """A face of area 5e-16 in a mesh of extent 1 (as spin transformations
+    produce) is degenerate for Mesh(V, F), below 1e-14 * extent^2, but fine
+    for with_vertices; an exactly flat one is not."""
+    def kite(h):
+        return np.array([[0.0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -h, 0]])
+
+    F = [[0, 1, 2], [1, 0, 3]]
+    m = Mesh(kite(1.0), F)
+    with pytest.raises(ValueError, match="faces 1 have zero area"):
+        Mesh(kite(1e-15), F)
+    s = m.with_vertices(kite(1e-15))
+    assert np.isclose(s.face_areas[1], 5e-16, rtol=1e-6)
+    assert np.isfinite(s.bending_angles[0]) and np.isclose(s.bending_angles[0], 0)
+    with pytest.raises(ValueError, match="faces 1 have zero area"):
+        m.with_vertices(kite(0.0))
+    with pytest.raises(ValueError, match="non-finite coordinates at vertices 3"):
+        m.with_vertices(kite(np.nan))
+
+
+def test_with_vertices_shares_the_topology_without_recomputing_it(monkeypatch):
+    m = shapes.uv_sphere(5, 6, quads=True)
+    m.dual_faces, m.faces, m.face_components      # computed once, on the original
+    V = m.vertices * [1.0, 2.0, 0.5]
+    expected = Mesh(V, m.faces)
+    for name in ("_build_edges", "_check_vertex_fans", "_check_orientation"):
+        monkeypatch.setattr(Mesh, name, lambda *a: pytest.fail(f"{name} was called"))
+    s = m.with_vertices(V)
+    assert s.dual_faces is m.dual_faces and s.face_components is m.face_components
+    assert s.faces is m.faces and not np.shares_memory(s.vertices, V)
+    assert np.array_equal(s.face_areas, expected.face_areas)
+    assert np.array_equal(s.bending_angles, expected.bending_angles)
+    with pytest.raises(ValueError):
+        s.vertices[0] = 0                                  # read-only like any Mesh
+
+
+def test_with_vertices_does_not_check_orientation_again():
+    m = shapes.icosphere(1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", OrientationWarning)
+        mirrored = m.with_vertices(m.vertices * [1.0, 1.0, -1.0])
+    assert np.all(mirrored.bending_angles < 0)
+
+
+def test_fan_triangles_of_mixed_polygons():
+    V, F = cube()
+    loops = [list(f) for f in np.delete(F, 1, axis=0)] + [[4, 5, 7], [4, 7, 6]]
+    m = Mesh(V, loops)
+    T = fan_triangles(m.corners, m.face_sizes)
+    assert T.shape == (int(np.sum(m.face_sizes - 2)), 3)
+    assert np.array_equal(T[:2], [[0, 2, 3], [0, 3, 1]]) and np.array_equal(T, m.triangles)
+    assert np.isclose(0.5 * igl.doublearea(V, T).sum(), m.total_area)
