@@ -1,164 +1,652 @@
-"""Reading and writing meshes.
+"""Reading and writing meshes, and writing any output without losing data.
 
-:func:`load_mesh` gives a validated :class:`dirac.Mesh` from a registry name
-(:mod:`dirac.data`) or a file; :func:`save_mesh` writes one. The command
-line reads through :func:`read_mesh`, which keeps the polygons of OBJ files.
+* :func:`read_mesh`: the vertices and faces of an OBJ, OFF, PLY or STL file,
+  polygons kept as they are (triangulated only on request);
+* :func:`load_mesh`: a validated :class:`dirac.Mesh` from a registry name
+  (:mod:`dirac.data`) or a file, read by :func:`read_mesh`;
+* :func:`save_mesh`: the writer for the same formats, polygons kept where the
+  format allows (STL holds triangles only);
+* :func:`check_output_path`, :func:`atomic_path`, :func:`atomic_write`:
+  outputs checked before any computation (writable, a known format, not the
+  input) and written to a temporary file in the target directory that is
+  renamed into place, so that an interrupted run leaves either the old file
+  or the complete new one.
+
+The readers are this module's own (numpy, no libigl), so that a file gives
+the same mesh whichever way it is read, and a bad file gives one line naming
+it and the problem.
+
+Formats read (by suffix, case-insensitive):
+
+* ``.obj``: ``v x y z [w]`` and ``f i j k ...`` lines (``i/t/n`` entries
+  use i; negative indices count back from the last vertex read). OBJ
+  indices start at 1. Other lines (``vt``, ``vn``, ``g``, ``usemtl``, ...)
+  are skipped.
+* ``.off``: ``OFF`` (also ``COFF``, ``NOFF``, ``STOFF``: only the first
+  three numbers of a vertex line are read), the counts, then one vertex and
+  one ``k i_1 ... i_k`` face per line; ``#`` starts a comment.
+* ``.ply``: ASCII and binary (both byte orders); the ``vertex`` element's
+  ``x``, ``y``, ``z`` and the ``face`` element's list ``vertex_indices`` (or
+  ``vertex_index``).
+* ``.stl``: ASCII and binary. STL stores every triangle with its own
+  corners; exactly coincident corners (equal coordinates, bit for bit after
+  -0 = 0) are merged into one vertex, in order of first appearance. Nearly
+  coincident ones are not: ``repair=True`` merges those.
 """
 
+import codecs
+import contextlib
+import os
+import re
+import tempfile
+import warnings
+from itertools import chain
 from pathlib import Path
 
-import igl
 import numpy as np
 
 from . import data
-from .mesh import Mesh
+from .checks import check_mesh
+from .mesh import Mesh, OrientationWarning, fan_triangles
 from .mesh_repair import repair as repair_mesh
 
-__all__ = ["load_mesh", "read_mesh", "read_validated", "save_mesh"]
+__all__ = ["read_mesh", "load_mesh", "save_mesh", "mesh_file", "check_output_path",
+           "atomic_path", "atomic_write", "MESH_SUFFIXES"]
+
+MESH_SUFFIXES = (".obj", ".off", ".ply", ".stl")
 
 
-def load_mesh(name_or_path):
-    """Read a mesh from a registry name or a file.
+# ----------------------------------------------------------------------
+# reading
+def _text(data_bytes, fmt):
+    """The bytes of a text format as str: UTF-8 (a byte-order mark is
+    skipped), with a ValueError saying what the bytes are otherwise."""
+    data_bytes = data_bytes.removeprefix(codecs.BOM_UTF8)
+    if b"\0" in data_bytes:
+        raise ValueError(f"is not a text {fmt} file: it holds NUL bytes (binary data, or "
+                         f"UTF-16 text); {fmt} files are ASCII text")
+    try:
+        return data_bytes.decode("utf-8")
+    except UnicodeDecodeError as err:
+        line = data_bytes.count(b"\n", 0, err.start) + 1
+        raise ValueError(f"line {line}: byte 0x{data_bytes[err.start]:02x} is not UTF-8 text; "
+                         f"{fmt} files are ASCII text (is it binary, or saved in another "
+                         "encoding?)") from None
+
+
+def _numbers(tokens, dtype, what, line_of):
+    """tokens (list of str) as a dtype array; a ValueError naming the line of
+    the first token that is not a number (line_of maps token index to line)."""
+    try:
+        return np.array(tokens, dtype=str).astype(dtype)
+    except OverflowError:
+        bad = next(i for i, t in enumerate(tokens) if abs(int(t)) >= 2 ** 63)
+        raise ValueError(f"line {line_of(bad)}: {what} {tokens[bad]} is too large") from None
+    except ValueError:
+        bad = next(i for i, t in enumerate(tokens) if not _is_number(t, dtype))
+        raise ValueError(f"line {line_of(bad)}: {tokens[bad]!r} is not "
+                         f"{'an integer' if dtype is np.int64 else 'a number'} ({what})") \
+            from None
+
+
+def _is_number(token, dtype):
+    try:
+        (int if dtype is np.int64 else float)(token)
+    except ValueError:
+        return False
+    return True
+
+
+def _read_obj(data_bytes):
+    text = _text(data_bytes, "OBJ")
+    rows = [line.split() for line in re.sub(r"/\S*", "", text).splitlines()]
+    v_lines = np.array([i for i, r in enumerate(rows) if r and r[0] == "v"], dtype=np.int64)
+    f_lines = np.array([i for i, r in enumerate(rows) if r and r[0] == "f"], dtype=np.int64)
+    short = [i for i in v_lines if len(rows[i]) < 4] + [i for i in f_lines if len(rows[i]) < 4]
+    if short:
+        line = min(short)
+        raise ValueError(f"line {line + 1}: {' '.join(rows[line])!r} needs at least 3 "
+                         f"{'coordinates' if rows[line][0] == 'v' else 'vertices'}")
+    V = _numbers(list(chain.from_iterable(rows[i][1:4] for i in v_lines)), np.float64,
+                 "a coordinate", lambda t: v_lines[t // 3] + 1).reshape(-1, 3)
+    sizes = np.array([len(rows[i]) - 1 for i in f_lines], dtype=np.int64)
+    corner_line = np.repeat(f_lines, sizes)
+    index = _numbers(list(chain.from_iterable(rows[i][1:] for i in f_lines)), np.int64,
+                     "the vertex index", lambda t: corner_line[t] + 1)
+    # a negative index counts back from the last vertex read before its line
+    before = np.searchsorted(v_lines, corner_line)
+    corners = np.where(index > 0, index - 1, before + index)
+    for bad, problem in [
+            (index == 0, "is 0; OBJ indices start at 1 (is the file 0-based?)"),
+            (index > len(V), f"exceeds the number of vertices, {len(V)}"),
+            ((index < 0) & (corners < 0), "counts back beyond the first vertex")]:
+        if np.any(bad):
+            c = np.flatnonzero(bad)[0]
+            raise ValueError(f"line {corner_line[c] + 1}: vertex index {index[c]} {problem}")
+    return V, corners, sizes
+
+
+def _read_off(data_bytes):
+    text = _text(data_bytes, "OFF")
+    rows = [(i, r) for i, r in enumerate(line.split("#", 1)[0].split()
+                                         for line in text.splitlines()) if r]
+    if not rows or not re.fullmatch(r"(ST)?C?N?OFF", rows[0][1][0]):
+        found = repr(rows[0][1][0]) if rows else "nothing"
+        raise ValueError(f"is not an OFF file: it starts with {found}, not 'OFF' (4OFF, nOFF "
+                         "and binary OFF are not supported)")
+    header = rows[0][1][1:]
+    if header[:1] == ["BINARY"]:
+        raise ValueError("binary OFF is not supported; write it as text OFF")
+    counts_row = rows[0] if header else (rows[1] if len(rows) > 1 else (rows[0][0], []))
+    try:
+        n_vertices, n_faces = (int(t) for t in counts_row[1][-3:][:2]) if header else (
+            int(t) for t in counts_row[1][:2])
+    except ValueError:
+        raise ValueError(f"line {counts_row[0] + 1}: expected the counts 'vertices faces "
+                         f"edges', got {' '.join(counts_row[1])!r}") from None
+    body = rows[1:] if header else rows[2:]
+    if len(body) < n_vertices + n_faces:
+        raise ValueError(f"declares {n_vertices} vertices and {n_faces} faces, but holds "
+                         f"only {len(body)} lines after the counts (truncated?)")
+    vertex_rows, face_rows = body[:n_vertices], body[n_vertices:n_vertices + n_faces]
+    short = [i for i, r in vertex_rows if len(r) < 3]
+    if short:
+        raise ValueError(f"line {short[0] + 1}: a vertex needs 3 coordinates")
+    V = _numbers(list(chain.from_iterable(r[:3] for _, r in vertex_rows)), np.float64,
+                 "a coordinate", lambda t: vertex_rows[t // 3][0] + 1).reshape(-1, 3)
+    face_line = np.array([i for i, _ in face_rows], dtype=np.int64)
+    sizes = _numbers([r[0] for _, r in face_rows], np.int64, "the number of corners",
+                     lambda t: face_line[t] + 1)
+    short = [i for (i, r), k in zip(face_rows, sizes) if len(r) < k + 1]
+    if short:
+        raise ValueError(f"line {short[0] + 1}: fewer vertex indices than the face declares")
+    corner_line = np.repeat(face_line, sizes)
+    corners = _numbers(list(chain.from_iterable(r[1:1 + k] for (_, r), k in
+                                                zip(face_rows, sizes))), np.int64,
+                       "the vertex index", lambda t: corner_line[t] + 1)
+    return V, corners, sizes
+
+
+_PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2",
+              "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
+              "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4",
+              "double": "f8", "float64": "f8"}
+
+
+def _ply_header(data_bytes):
+    """(format, elements, body offset); elements as [name, count, properties]
+    with properties (name, type) or (name, (count type, index type))."""
+    end = re.search(rb"end_header[ \t]*\r?\n", data_bytes)
+    if not data_bytes.startswith(b"ply") or end is None:
+        raise ValueError("is not a PLY file (no 'ply' ... 'end_header' header)")
+    try:
+        lines = data_bytes[:end.start()].decode("ascii").splitlines()
+    except UnicodeDecodeError:
+        raise ValueError("its PLY header is not ASCII text") from None
+    fmt, elements = None, []
+    for number, line in enumerate(lines, 1):
+        words = line.split()
+        try:
+            if words[:1] == ["format"]:
+                fmt = words[1]
+            elif words[:1] == ["element"]:
+                elements.append([words[1], int(words[2]), []])
+            elif words[:2] == ["property", "list"]:
+                elements[-1][2].append((words[4], (_PLY_TYPES[words[2]],
+                                                   _PLY_TYPES[words[3]])))
+            elif words[:1] == ["property"]:
+                elements[-1][2].append((words[2], _PLY_TYPES[words[1]]))
+        except (IndexError, KeyError, ValueError):
+            raise ValueError(f"header line {number}: cannot read {line!r}") from None
+    if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
+        raise ValueError(f"unknown PLY format {fmt!r}")
+    return fmt, elements, end.end()
+
+
+def _ply_face_layout(properties):
+    """Scalar properties before the vertex index list, the list's types, and
+    the properties after it."""
+    names = [name for name, _ in properties]
+    key = next((n for n in ("vertex_indices", "vertex_index") if n in names), None)
+    if key is None:
+        raise ValueError("its face element has no 'vertex_indices' list")
+    at = names.index(key)
+    before, after = properties[:at], properties[at + 1:]
+    if any(isinstance(t, tuple) for _, t in before):
+        raise ValueError("a list property precedes 'vertex_indices' in its face element")
+    return before, properties[at][1], after
+
+
+def _read_ply(data_bytes):
+    fmt, elements, offset = _ply_header(data_bytes)
+    wanted = {name: props for name, _, props in elements}
+    if "vertex" not in wanted or "face" not in wanted:
+        raise ValueError("needs a 'vertex' and a 'face' element")
+    missing = {"x", "y", "z"} - {name for name, _ in wanted["vertex"]}
+    if missing:
+        raise ValueError(f"its vertex element lacks {', '.join(sorted(missing))}")
+    if fmt == "ascii":
+        return _ply_ascii(data_bytes[offset:], elements, data_bytes.count(b"\n", 0, offset))
+    return _ply_binary(data_bytes[offset:], elements,
+                       "<" if fmt == "binary_little_endian" else ">")
+
+
+def _ply_ascii(body, elements, header_lines):
+    lines = _text(body, "PLY").splitlines()
+    at, out = 0, {}
+    for name, count, props in elements:
+        block = lines[at:at + count]
+        if len(block) < count:
+            raise ValueError(f"ends before its {count} {name} elements (truncated?)")
+        if name == "vertex":
+            rows = [r.split() for r in block]
+            if any(len(r) < len(props) for r in rows):
+                raise ValueError("a vertex line has fewer values than the header declares")
+            cols = [[p for p, _ in props].index(c) for c in "xyz"]
+            out["V"] = _numbers([r[c] for r in rows for c in cols], np.float64,
+                                "a coordinate",
+                                lambda t: header_lines + at + t // 3 + 1).reshape(-1, 3)
+        elif name == "face":
+            nb = len(_ply_face_layout(props)[0])
+            rows = [r.split() for r in block]
+            sizes = _numbers([r[nb] if len(r) > nb else "" for r in rows], np.int64,
+                             "the number of corners", lambda t: header_lines + at + t + 1)
+            if any(len(r) < nb + 1 + k for r, k in zip(rows, sizes)):
+                raise ValueError("a face line has fewer vertex indices than it declares")
+            row = np.repeat(np.arange(count), sizes)
+            out["F"] = (_numbers(list(chain.from_iterable(r[nb + 1:nb + 1 + k] for r, k in
+                                                          zip(rows, sizes))),
+                                 np.int64, "a vertex index",
+                                 lambda t: header_lines + at + row[t] + 1), sizes)
+        at += count
+        if len(out) == 2:
+            return out["V"], *out["F"]
+    raise ValueError("needs a 'vertex' and a 'face' element")
+
+
+def _ply_binary(body, elements, order):
+    at, out = 0, {}
+    for name, count, props in elements:
+        if name == "face":
+            out["F"], at = _ply_binary_faces(body, at, count, props, order)
+        elif any(isinstance(t, tuple) for _, t in props):
+            raise ValueError(f"its {name!r} element holds lists before the faces "
+                             "(not supported in binary PLY)")
+        else:
+            dtype = np.dtype([(p, order + t) for p, t in props])
+            if len(body) < at + count * dtype.itemsize:
+                raise ValueError(f"ends before its {count} {name} elements (truncated?)")
+            if name == "vertex":
+                rec = np.frombuffer(body, dtype, count, at)
+                out["V"] = np.stack([rec[c] for c in "xyz"], axis=1).astype(np.float64)
+            at += count * dtype.itemsize
+        if len(out) == 2:
+            return out["V"], *out["F"]
+    raise ValueError("needs a 'vertex' and a 'face' element")
+
+
+def _ply_binary_faces(body, at, count, props, order):
+    """Binary faces, read in runs of equal size (a structured view per run):
+    (corners, sizes) and the offset after them."""
+    before, (count_type, index_type), after = _ply_face_layout(props)
+    if any(isinstance(t, tuple) for _, t in after):
+        raise ValueError("its face element holds more than one list (not supported in "
+                         "binary PLY)")
+    head = sum(np.dtype(t).itemsize for _, t in before)
+    tail = sum(np.dtype(t).itemsize for _, t in after)
+    count_type, index_type = np.dtype(order + count_type), np.dtype(order + index_type)
+    sizes, parts, done, window = np.zeros(count, dtype=np.int64), [], 0, 16
+    while done < count:
+        if len(body) < at + head + count_type.itemsize:
+            raise ValueError(f"ends before its {count} faces (truncated?)")
+        k = int(np.frombuffer(body, count_type, 1, at + head)[0])
+        if k < 1:
+            raise ValueError(f"face {done} has {k} corners")
+        record = np.dtype({"names": ["k", "i"], "formats": [count_type, (index_type, (k,))],
+                           "offsets": [head, head + count_type.itemsize],
+                           "itemsize": head + count_type.itemsize + k * index_type.itemsize
+                           + tail})
+        m = min(count - done, window, (len(body) - at) // record.itemsize)
+        if m == 0:
+            raise ValueError(f"ends before its {count} faces (truncated?)")
+        rec = np.frombuffer(body, record, m, at)
+        same = rec["k"] == k
+        run = m if same.all() else int(np.argmin(same))
+        parts.append(rec["i"][:run].reshape(-1))
+        sizes[done:done + run] = k
+        done, at, window = done + run, at + run * record.itemsize, 2 * run + 16
+    return (np.concatenate(parts).astype(np.int64), sizes), at
+
+
+def _read_stl(data_bytes):
+    n = int.from_bytes(data_bytes[80:84], "little") if len(data_bytes) >= 84 else -1
+    if n >= 0 and len(data_bytes) == 84 + 50 * n:
+        record = np.dtype([("normal", "<f4", 3), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
+        P = np.frombuffer(data_bytes, record, n, 84)["corners"].reshape(-1, 3)
+    elif data_bytes.lstrip().startswith(b"solid"):
+        text = _text(data_bytes, "STL")
+        found = list(re.finditer(r"^\s*vertex\s+(\S+)\s+(\S+)\s+(\S+)", text,
+                                 re.MULTILINE))
+        P = _numbers(list(chain.from_iterable(m.groups() for m in found)), np.float64,
+                     "a coordinate",
+                     lambda t: text.count("\n", 0, found[t // 3].start()) + 1).reshape(-1, 3)
+        if len(P) % 3:
+            raise ValueError(f"holds {len(P)} vertex lines, not 3 per facet")
+    else:
+        raise ValueError("is neither a binary STL file (80-byte header, a triangle count, "
+                         "50 bytes per triangle) nor an ASCII one (starting with 'solid')")
+    P = P.astype(np.float64) + 0.0            # -0.0 and 0.0 are the same point
+    unique, first, inverse = np.unique(P, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
+    return unique[order], rank[inverse.ravel()], np.full(len(P) // 3, 3, dtype=np.int64)
+
+
+_READERS = {".obj": _read_obj, ".off": _read_off, ".ply": _read_ply, ".stl": _read_stl}
+
+
+def _format(path, what="read"):
+    suffix = Path(path).suffix.lower()
+    if suffix not in MESH_SUFFIXES:
+        raise ValueError(f"cannot {what} {path}: unknown mesh format {suffix or '(no suffix)'}; "
+                         f"use a .obj, .off, .ply or .stl file")
+    return suffix
+
+
+def read_mesh(path, *, triangulate=False):
+    """Vertices and faces of a mesh file, polygons kept.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        An .obj, .off, .ply or .stl file (see the module notes for what is
+        read of each).
+    triangulate : bool
+        Fan-triangulate polygons (:func:`dirac.mesh.fan_triangles`); by
+        default faces keep the corners the file gives them.
+
+    Returns
+    -------
+    V : (n, 3) float64 array
+    F : (m, k) int64 array if every face has k corners, else a list of m
+        int64 index arrays; 0-based (the file's OBJ indices minus 1).
+
+    Raises
+    ------
+    FileNotFoundError
+        If there is no file at ``path``.
+    ValueError
+        With one line naming the file and the problem: an unknown suffix,
+        bytes that are not text where text is expected, a line that cannot
+        be read (with its number), OBJ indices that are 0 (OBJ indices start
+        at 1), too large or out of range, a truncated file, or no faces.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no mesh file at {path}" + (" (it is a directory)"
+                                                             if path.is_dir() else ""))
+    suffix = _format(path)
+    try:
+        V, corners, sizes = _READERS[suffix](path.read_bytes())
+    except ValueError as err:
+        raise ValueError(f"{path}: {err}") from None
+    if sizes.size == 0:
+        raise ValueError(f"{path} holds no faces (empty, or not a {suffix[1:].upper()} "
+                         "mesh file)")
+    if triangulate and np.any(sizes != 3):
+        corners = fan_triangles(corners, sizes).ravel()
+        sizes = np.full(corners.size // 3, 3, dtype=np.int64)
+    if np.all(sizes == sizes[0]):
+        return V, corners.reshape(-1, sizes[0])
+    return V, np.split(corners, np.cumsum(sizes)[:-1])
+
+
+def mesh_file(name_or_path):
+    """The file of a registry name (fetched, :func:`dirac.data.fetch`) or a path.
+
+    A string with neither a directory nor a suffix (``"spot"``) is a
+    registry name; anything else is a path, which must be a file.
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    if isinstance(name_or_path, str) and Path(name_or_path).stem == name_or_path:
+        return data.fetch(name_or_path)
+    path = Path(name_or_path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no mesh file at {path}" + (" (it is a directory)"
+                                                             if path.is_dir() else ""))
+    return path
+
+
+def load_mesh(name_or_path, *, triangulate=False, repair=False):
+    """Read a validated mesh from a registry name or a file.
 
     Parameters
     ----------
     name_or_path : str or os.PathLike
         A registry name (``"spot"``, see :func:`dirac.data.registry`), fetched
-        as in :func:`dirac.data.fetch`; or the path of any triangle mesh file
-        libigl reads (obj, off, ply, stl, ...). A string with neither a
-        directory nor a suffix is taken as a name.
+        as in :func:`dirac.data.fetch`; or the path of an .obj, .off, .ply or
+        .stl file, read by :func:`read_mesh` (polygons kept; STL corners
+        that coincide exactly merged). A string with neither a directory
+        nor a suffix is taken as a name.
+    triangulate : bool
+        Fan-triangulate polygons; by default a quad stays a quad.
+    repair : bool
+        Pass the triangles through :func:`dirac.repair` first (merge
+        near-duplicate vertices, split non-manifold edges and vertices,
+        orient the faces); needs a triangle mesh (or ``triangulate=True``).
 
     Returns
     -------
     Mesh
-        The validated mesh: vertices (n, 3) float64, faces (m, 3) int64.
+        The validated mesh: vertices (n, 3) float64, faces (m, k) int64 (a
+        list of arrays for mixed polygons). Closed components that a file
+        orients inward are reversed, with a
+        :class:`dirac.mesh.OrientationWarning` naming the file, so that the
+        result is the outward mesh.
 
     Raises
     ------
     ValueError
-        For an unknown name, a hash mismatch, a file libigl cannot read or
-        that holds no faces, or a mesh that :class:`Mesh` rejects (the
-        registered ``camel_gallop_01`` is not edge-manifold and raises).
+        For an unknown name, a hash mismatch, a file that cannot be read
+        (:func:`read_mesh`), or a mesh that :class:`Mesh` rejects (the
+        registered ``camel_gallop_01`` is not edge-manifold and raises): one
+        line that starts with the file.
     FileNotFoundError
         If a path does not exist.
     ConnectionError
         If a registered file is nowhere on disk and cannot be downloaded.
     """
-    if isinstance(name_or_path, str) and Path(name_or_path).stem == name_or_path:
-        path = data.fetch(name_or_path)
-    else:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise FileNotFoundError(f"no mesh file at {path}")
-    try:
-        V, F = igl.read_triangle_mesh(str(path))
-    except RuntimeError as err:
-        raise ValueError(f"libigl cannot read a mesh from {path}: {err}") from err
-    if F.size == 0:
-        raise ValueError(f"{path} holds no faces (empty or not a mesh file)")
-    try:
-        return Mesh(V.astype(np.float64), F.astype(np.int64))
-    except ValueError as err:
-        raise ValueError(f"{path}: {err}") from err
+    path = mesh_file(name_or_path)
+    V, F = read_mesh(path, triangulate=triangulate)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OrientationWarning)
+        try:
+            if repair:
+                if not isinstance(F, np.ndarray) or F.shape[1] != 3:
+                    raise ValueError("repair works on triangle meshes; pass triangulate=True "
+                                     "(--triangulate) to repair a polygon mesh")
+                V, F = repair_mesh(V, F)
+            mesh = Mesh(V, F, outward=True)
+        except (ValueError, TypeError) as err:
+            raise type(err)(f"{path}: {err}") from None
+    for w in caught:
+        warnings.warn(f"{path}: {w.message}", w.category, stacklevel=2)
+    return mesh
 
 
-def _read_polygon_obj(path):
-    """Vertices and polygon faces (list of index arrays) of an OBJ file."""
-    V, F = [], []
-    with open(path) as file:
-        for number, line in enumerate(file, 1):
-            parts = line.split()
-            if not parts:
-                continue
-            try:
-                if parts[0] == "v":
-                    V.append([float(t) for t in parts[1:4]])
-                elif parts[0] == "f":
-                    face = [int(t.split("/")[0]) for t in parts[1:]]
-                    F.append([i - 1 if i > 0 else len(V) + i for i in face])
-            except ValueError:
-                raise ValueError(f"{path}, line {number}: cannot read {line.strip()!r}") \
-                    from None
-    if any(len(v) != 3 for v in V):
-        raise ValueError(f"{path}: vertex lines need 3 coordinates")
-    return np.array(V, dtype=float).reshape(-1, 3), F
+# ----------------------------------------------------------------------
+# writing
+def check_output_path(path, suffixes=None, inputs=(), force=False):
+    """Check, before computing anything, that an output can be written.
 
-
-def _registry_name(spec):
-    return isinstance(spec, str) and Path(spec).stem == spec and not Path(spec).exists()
-
-
-def read_mesh(spec, repair=False):
-    """The raw arrays of a mesh path or registry name.
+    Parameters
+    ----------
+    path : str or os.PathLike
+    suffixes : sequence of str, optional
+        The allowed suffixes (lower case, with the dot), e.g.
+        :data:`MESH_SUFFIXES` or ``(".png",)``.
+    inputs : sequence of str or os.PathLike
+        Input files that ``path`` must not overwrite.
+    force : bool
+        Allow overwriting an input.
 
     Returns
     -------
-    V : (n, 3) float array
-    F : (m, 3) int array, or list of index arrays (OBJ polygons)
-    label : str
-        The file the mesh came from.
+    pathlib.Path
+
+    Raises
+    ------
+    ValueError
+        For a suffix not in ``suffixes``, a directory, or one of the inputs
+        (without ``force``).
+    FileNotFoundError
+        If the directory does not exist.
+    PermissionError
+        If no file can be created in the directory, or ``path`` exists and
+        cannot be written.
     """
-    if _registry_name(spec):
-        path = data.fetch(spec)
-    else:
-        path = Path(spec)
-        if not path.is_file():
-            raise FileNotFoundError(f"no mesh file at {path} (and {spec!r} is not a "
-                                    "registry name)")
-    V = F = None
-    if path.suffix.lower() == ".obj":
-        V, F = _read_polygon_obj(path)
-        if F and all(len(f) == 3 for f in F):
-            F = np.array(F, dtype=np.int64)
-    if V is None:
-        try:
-            V, F = igl.read_triangle_mesh(str(path))
-        except (RuntimeError, ValueError) as err:
-            raise ValueError(f"libigl cannot read a mesh from {path}: {err}") from None
-    if len(F) == 0:
-        raise ValueError(f"{path} holds no faces (empty or not a mesh file)")
-    if repair:
-        if isinstance(F, list):
-            raise ValueError(f"{path}: --repair works on triangle meshes only")
-        V, F = repair_mesh(V, F)
-    return np.asarray(V, dtype=np.float64), F, str(path)
-
-
-def read_validated(spec, repair=False):
-    """A validated :class:`dirac.Mesh` from a path or registry name, read as
-    :func:`read_mesh` reads it."""
-    V, F, label = read_mesh(spec, repair)
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"cannot write {path}: it is a directory; name a file")
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        raise ValueError(f"cannot write {path}: use a {', '.join(suffixes[:-1])}"
+                         f"{' or ' if len(suffixes) > 1 else ''}{suffixes[-1]} file")
+    if not path.parent.is_dir():
+        raise FileNotFoundError(f"cannot write {path}: no directory {path.parent}")
+    if not force and path.exists():
+        same = [p for p in inputs if Path(p).exists() and os.path.samefile(p, path)]
+        if same:
+            raise ValueError(f"refusing to overwrite the input file {same[0]} with the "
+                             "output: name another file (or force it, --force)")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise PermissionError(f"cannot write {path}: the file is read-only")
     try:
-        return Mesh(V, F)
-    except (ValueError, TypeError) as err:
-        raise type(err)(f"{label}: {err}") from None
+        fd, probe = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    except OSError as err:
+        raise PermissionError(f"cannot write {path}: {err.strerror} in {path.parent}") \
+            from None
+    os.close(fd)
+    os.unlink(probe)
+    return path
+
+
+def _file_mode(path):
+    """Permission bits for a new file at path: the old file's, else 0o666
+    less the umask."""
+    with contextlib.suppress(FileNotFoundError):
+        return os.stat(path).st_mode & 0o7777
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+@contextlib.contextmanager
+def atomic_path(path):
+    """A temporary path beside ``path`` (same suffix) that is renamed to
+    ``path`` when the block ends without an exception, and removed otherwise.
+
+    For writers that take a file name, such as ``Figure.savefig``::
+
+        with atomic_path("out.png") as tmp:
+            fig.savefig(tmp)
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.stem}.", suffix=path.suffix)
+    os.close(fd)
+    tmp = Path(tmp)
+    try:
+        yield tmp
+        os.chmod(tmp, _file_mode(path))
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def atomic_write(path, mode="w"):
+    """Open a temporary file beside ``path`` for writing (``mode`` "w" or
+    "wb"); it replaces ``path`` only once the block has completed, so an
+    interruption (an exception, Ctrl-C) leaves the old file, or none."""
+    with atomic_path(path) as tmp, open(tmp, mode) as file:
+        yield file
+        file.flush()
+        os.fsync(file.fileno())
+
+
+def _lines(template, values):
+    """One formatted line per row of ``values``, all in one formatting call."""
+    values = np.asarray(values)
+    return (template * len(values)) % tuple(values.ravel().tolist())
+
+
+def _face_lines(mesh, prefix=None, base=0):
+    """One line per face: ``prefix i_1 ... i_k`` (OBJ: "f", base 1), or
+    without a prefix ``k i_1 ... i_k`` (OFF, PLY), 0-based."""
+    kinds, which = np.unique(mesh.face_sizes, return_inverse=True)
+    forms = np.array([(prefix or str(k)) + " %d" * k + "\n" for k in kinds.tolist()])
+    return "".join(forms[which.ravel()]) % tuple((mesh.corners + base).tolist())
+
+
+def _obj(mesh):
+    return _lines("v %r %r %r\n", mesh.vertices) + _face_lines(mesh, "f", base=1)
+
+
+def _off(mesh):
+    return (f"OFF\n{mesh.n_vertices} {mesh.n_faces} 0\n" + _lines("%r %r %r\n", mesh.vertices)
+            + _face_lines(mesh))
+
+
+def _ply(mesh):
+    count = "uchar" if mesh.face_sizes.max() < 256 else "uint"
+    return ("ply\nformat ascii 1.0\ncomment written by dirac\n"
+            f"element vertex {mesh.n_vertices}\nproperty double x\nproperty double y\n"
+            f"property double z\nelement face {mesh.n_faces}\n"
+            f"property list {count} int vertex_indices\nend_header\n"
+            + _lines("%r %r %r\n", mesh.vertices) + _face_lines(mesh))
+
+
+def _stl(mesh):
+    triangles = mesh.triangles
+    normals = np.repeat(mesh.face_normals, mesh.face_sizes - 2, axis=0)
+    rows = np.concatenate([normals[:, None], mesh.vertices[triangles]], axis=1)
+    facet = ("facet normal %r %r %r\n outer loop\n" + "  vertex %r %r %r\n" * 3
+             + " endloop\nendfacet\n")
+    return "solid dirac\n" + _lines(facet, rows.reshape(len(rows), -1)) + "endsolid dirac\n"
+
+
+_WRITERS = {".obj": _obj, ".off": _off, ".ply": _ply, ".stl": _stl}
 
 
 def save_mesh(mesh, path):
-    """Write a mesh: libigl for triangles (any format it writes, by suffix),
-    a plain OBJ writer for polygons.
+    """Write a mesh as an .obj, .off, .ply or .stl file (by suffix).
+
+    OBJ, OFF and PLY keep polygons as they are; STL holds triangles only, so
+    polygons are fan-triangulated there (:attr:`Mesh.triangles`). Text
+    formats throughout (ASCII PLY and STL), with coordinates written to full
+    precision (``repr``), so that :func:`read_mesh` gives back the same
+    vertices bit for bit. The file is written to a temporary file beside
+    ``path`` and renamed into place (:func:`atomic_write`).
 
     Parameters
     ----------
     mesh : Mesh
     path : str or os.PathLike
-        A .obj, .off, .ply or .stl file (polygon meshes: .obj).
+
+    Raises
+    ------
+    ValueError
+        For an unknown suffix, or a directory at ``path``.
+    FileNotFoundError
+        If the directory does not exist.
+    PermissionError
+        If the file cannot be written.
     """
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"cannot write {path}: no directory {path.parent}")
-    if mesh.is_triangle_mesh:
-        if path.suffix.lower() not in (".obj", ".off", ".ply", ".stl", ".mesh", ".wrl"):
-            raise ValueError(f"cannot write {path}: use a .obj, .off, .ply or .stl file")
-        ok = igl.write_triangle_mesh(str(path), np.ascontiguousarray(mesh.vertices),
-                                     np.ascontiguousarray(mesh.faces, dtype=np.int64))
-        if ok is False:
-            raise ValueError(f"libigl could not write {path}")
-        return
-    if path.suffix.lower() != ".obj":
-        raise ValueError(f"cannot write the polygon mesh to {path}: use a .obj file")
-    lines = [f"v {x:.17g} {y:.17g} {z:.17g}" for x, y, z in mesh.vertices]
-    lines += ["f " + " ".join(str(int(i) + 1) for i in f) for f in mesh.faces]
-    path.write_text("\n".join(lines) + "\n")
-
-
+    check_mesh(mesh)
+    path = check_output_path(path, MESH_SUFFIXES)
+    text = _WRITERS[_format(path, "write")](mesh)
+    with atomic_write(path) as file:
+        file.write(text)

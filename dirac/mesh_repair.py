@@ -103,8 +103,11 @@ def _split_nonmanifold(V, F):
 
 
 def _orient(V, F):
-    """Consistent orientation per component: the majority of the input
-    orientation on open components, outward on closed ones."""
+    """Consistent orientation per component (``igl.bfs_orient``, which does
+    not cross non-manifold edges): the majority of the input orientation on
+    open components, outward on closed ones. A component is closed when each
+    of its edges is shared by exactly two of its own faces (a patch bounded
+    by non-manifold edges is open, whatever the other faces there)."""
     FF, C = igl.bfs_orient(F)
     C = np.asarray(C).ravel()
     n_comp = int(C.max()) + 1
@@ -116,10 +119,11 @@ def _orient(V, F):
     volume = np.bincount(C, weights=np.einsum("ij,ij->i", a, np.cross(b, c)),
                          minlength=n_comp) / 6.0
     edges = np.sort(np.concatenate([FF[:, [0, 1]], FF[:, [1, 2]], FF[:, [2, 0]]]), axis=1)
-    key = edges[:, 0] * V.shape[0] + edges[:, 1]
-    _, inverse, counts = np.unique(key, return_inverse=True, return_counts=True)
+    owned = np.column_stack([np.tile(C, 3), edges])
+    _, inverse, counts = np.unique(owned, axis=0, return_inverse=True, return_counts=True)
     open_face = np.zeros(F.shape[0], dtype=bool)
-    np.logical_or.at(open_face, np.tile(np.arange(F.shape[0]), 3), counts[inverse] == 1)
+    np.logical_or.at(open_face, np.tile(np.arange(F.shape[0]), 3),
+                     counts[inverse.ravel()] != 2)
     closed = np.bincount(C, weights=open_face, minlength=n_comp) == 0
     flip = np.where(closed, volume < 0, flip)
     out = FF.copy()

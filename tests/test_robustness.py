@@ -1,5 +1,4 @@
-"""Bad input gives clear errors, nothing silently wrong (issue 9), and
-``dirac.repair`` (dirac/mesh_repair.py) makes broken meshes usable.
+"""Bad input gives clear errors, nothing silently wrong (issues 9 and 15).
 
 Already covered elsewhere and not repeated here:
 
@@ -11,18 +10,23 @@ Already covered elsewhere and not repeated here:
   wrong length or non-finite for ``spectrum``: tests/test_spectra.py
   (test_bad_k, test_bad_names_and_rho);
 * unreadable files, missing paths and unknown registry names:
-  tests/test_data.py;
+  tests/test_data.py and tests/test_io.py;
+* what dirac.repair fixes and what it refuses: tests/test_repair.py;
 * Dirac immersions of a torus or two components, fairing of two components:
   tests/test_immersion.py (test_dirac_immersion_needs_simple_connectivity);
 * operators symmetric and W invariant under similarities of random spheres
   (hypothesis): tests/test_operators.py (test_random_spheres_under_similarities).
 
-Here: the repair suggested by those messages, the remaining cases, open
-meshes, and a property-based test that runs the whole pipeline on random
-meshes and random corruptions of them.
+Here: the remaining cases, open meshes, meshes without interior edges, and
+property-based tests that run the whole pipeline on random meshes and random
+corruptions of them (inward orientation and pinched vertices included), on
+polygon files written in the styles other programs write, on randomly
+oriented components, and on spheres glued at a vertex.
 """
 
-import re
+
+import struct
+import warnings
 
 import igl
 import numpy as np
@@ -31,18 +35,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import dirac
-from dirac import shapes
-from dirac import repair
+from dirac import repair, shapes
+from dirac.io import load_mesh, read_mesh
+from dirac.mesh import OrientationWarning
 
 
-def signed_volume(V, F):
-    V, F = np.asarray(V), np.asarray(F)
-    return np.einsum("ij,ij->", V[F[:, 0]], np.cross(V[F[:, 1]], V[F[:, 2]])) / 6.0
-
-
-def ico(level=1):
-    m = shapes.icosphere(level)
-    return np.array(m.vertices), np.array(m.faces)
+def component_volumes(mesh):
+    """Signed volume of each component (about the origin; exact when closed)."""
+    V, T = mesh.vertices, mesh.triangles
+    t = np.einsum("ij,ij->i", V[T[:, 0]], np.cross(V[T[:, 1]], V[T[:, 2]])) / 6.0
+    face = np.repeat(np.arange(mesh.n_faces), mesh.face_sizes - 2)
+    return np.bincount(mesh.face_components[face], t)
 
 
 def rotation(angles):
@@ -51,144 +54,6 @@ def rotation(angles):
     ry = np.array([[np.cos(b), 0, np.sin(b)], [0, 1, 0], [-np.sin(b), 0, np.cos(b)]])
     rz = np.array([[np.cos(c), -np.sin(c), 0], [np.sin(c), np.cos(c), 0], [0, 0, 1]])
     return rz @ ry @ rx
-
-
-# ----------------------------------------------------------------------
-# non-manifold camel: named edges, a suggested repair, and the repair works
-@pytest.fixture(scope="module")
-def camel_arrays():
-    V, F = igl.read_triangle_mesh(str(dirac.data.fetch("camel_gallop_01")))
-    return V, F
-
-
-def test_camel_message_lists_edges_and_suggests_repair(camel_arrays):
-    with pytest.raises(ValueError) as err:
-        dirac.Mesh(*camel_arrays)
-    message = str(err.value)
-    assert message.startswith("non-manifold edges (shared by 3 or more faces)")
-    assert len(re.findall(r"\(\d+, \d+\) in faces \[\d+, \d+, \d+", message)) == 5
-    assert "dirac.repair(V, F)" in message
-
-
-def test_repaired_camel_builds_a_mesh_and_has_a_spectrum(camel_arrays):
-    V, F = repair(*camel_arrays)
-    mesh = dirac.Mesh(V, F)
-    assert mesh.is_closed and mesh.n_faces == 9998      # one face of a triple kept
-    assert igl.is_edge_manifold(F)[0]
-    s = dirac.spectrum(mesh, 2)
-    assert s.values.shape == (2,) and np.all(np.isfinite(s.values))
-    assert np.all(np.isfinite(s.phi))
-    # a single component, as Dirac immersions need
-    V1, F1 = repair(*camel_arrays, largest_component=True)
-    one = dirac.Mesh(V1, F1)
-    assert one.n_components == 1 and one.is_simply_connected and one.n_faces == 9994
-
-
-# ----------------------------------------------------------------------
-# each invalid mesh: Mesh names the problem, repair fixes what can be fixed
-def _flip_one(V, F):
-    F = F.copy()
-    F[5] = F[5, ::-1]
-    return V, F
-
-
-def _soup(V, F):
-    return V[F.ravel()], np.arange(F.size).reshape(-1, 3)
-
-
-def _duplicate_face(V, F):
-    return V, np.vstack([F, F[:1]])
-
-
-def _degenerate_face(V, F):
-    return V, np.vstack([F, [[F[0, 0], F[0, 0], F[0, 1]]]])
-
-
-def _unreferenced(V, F):
-    return np.vstack([V, [[9.0, 9, 9]]]), F
-
-
-def _zero_area(V, F):
-    """A sliver: a vertex at the midpoint of an edge, its face collinear."""
-    a, b = F[0, 0], F[0, 1]
-    V = np.vstack([V, 0.5 * (V[a] + V[b])])
-    return V, np.vstack([F, [[a, len(V) - 1, b]]])
-
-
-@pytest.mark.parametrize("corrupt, message", [
-    (_flip_one, "inconsistently oriented"),
-    (_duplicate_face, "non-manifold"),
-    (_degenerate_face, "repeat a vertex"),
-    (_unreferenced, "used by no face"),
-    (_zero_area, "zero area"),
-])
-def test_repair_fixes_what_mesh_rejects(corrupt, message):
-    V0, F0 = ico()
-    V, F = corrupt(V0, F0)
-    with pytest.raises(ValueError, match=message):
-        dirac.Mesh(V, F)
-    mesh = dirac.Mesh(*repair(V, F))
-    assert (mesh.n_faces, mesh.n_vertices, mesh.genus) == (80, 42, 0) and mesh.is_closed
-    assert signed_volume(mesh.vertices, mesh.faces) > 0
-    assert abs(dirac.willmore_energy(mesh) - dirac.willmore_energy(dirac.Mesh(V0, F0))) < 1e-9
-
-
-def test_triangle_soup_is_many_components_until_repaired():
-    """A soup (every face with its own vertices) is valid, but as 80 separate
-    triangles; repair merges it back into the sphere."""
-    V, F = _soup(*ico())
-    assert dirac.Mesh(V, F).n_components == 80
-    mesh = dirac.Mesh(*repair(V, F))
-    assert (mesh.n_components, mesh.n_vertices, mesh.is_closed) == (1, 42, True)
-    assert signed_volume(mesh.vertices, mesh.faces) > 0
-
-
-def test_repair_of_repeated_copies():
-    """Two equal copies keep one; a face and its reverse cancel; two equal
-    copies and a reversed one keep one (the camel's case)."""
-    V, F = ico()
-    assert repair(V, np.vstack([F, F[:1]]))[1].shape == (80, 3)
-    assert repair(V, np.vstack([F, F[:1], F[:1, ::-1]]))[1].shape == (80, 3)
-    assert repair(V, np.vstack([F, F[:1, [1, 2, 0]], F[:1, ::-1]]))[1].shape == (80, 3)
-    open_ = repair(V, np.vstack([F, F[:1, ::-1]]))[1]
-    assert open_.shape == (79, 3) and dirac.Mesh(V, open_).n_boundary_loops == 1
-
-
-def test_inconsistent_orientation_message_suggests_repair():
-    with pytest.raises(ValueError, match=r"Orient the faces consistently, e\.g\. with "
-                                         r"dirac\.repair\(V, F\)"):
-        dirac.Mesh(*_flip_one(*ico()))
-
-
-def test_repair_keeps_valid_meshes_unchanged():
-    for mesh in (dirac.load_mesh("spot"), dirac.load_mesh("woody"), shapes.icosphere(2)):
-        V, F = repair(mesh.vertices, mesh.faces)
-        assert np.array_equal(V, mesh.vertices) and np.array_equal(F, mesh.faces)
-
-
-def test_repair_orients_closed_components_outward():
-    V, F = ico()
-    V2, F2 = repair(V, F[:, ::-1])
-    assert np.array_equal(F2, F)
-    assert np.all(dirac.Mesh(V2, F2).bending_angles > 0)
-
-
-@pytest.mark.parametrize("V, F, error, message", [
-    (np.zeros((0, 3)), np.zeros((0, 3), int), ValueError, "empty"),
-    (np.eye(3), np.zeros((0, 3), int), ValueError, "empty"),
-    (np.array([[0.0, 0, 0], [1, 0, 0], [0, np.nan, 0]]), [[0, 1, 2]], ValueError,
-     "non-finite"),
-    (np.eye(3), [[0, 1, 3]], ValueError, r"out of range \[0, 3\)"),
-    (np.eye(3), [[0, 1, -1]], ValueError, "out of range"),
-    (np.eye(4)[:, :3], [[0, 1, 2, 3]], ValueError, "triangle meshes"),
-    (np.eye(3), [[0, 1, 2.5]], TypeError, "integer"),
-    (np.full((3, 3), "a"), [[0, 1, 2]], TypeError, "numeric"),
-    (np.array([[0.0, 0, 0], [1, 0, 0], [2, 0, 0]]), [[0, 1, 2]], ValueError, "degenerate"),
-    (np.eye(3), [[0, 1, 2], [0, 2, 1]], ValueError, "cancels"),
-])
-def test_repair_refuses_what_it_cannot_fix(V, F, error, message):
-    with pytest.raises(error, match=message):
-        repair(V, F)
 
 
 # ----------------------------------------------------------------------
@@ -268,14 +133,6 @@ def test_spin_functions_check_rho_and_operator():
         dirac.paint_curvature(m, np.zeros(m.n_faces), method="edge")
 
 
-def test_spectrum_on_a_mesh_from_load_mesh_of_a_bad_file(tmp_path):
-    path = tmp_path / "flipped.obj"
-    V, F = _flip_one(*ico())
-    igl.write_triangle_mesh(str(path), V, F)
-    with pytest.raises(ValueError, match="flipped.obj: inconsistently oriented"):
-        dirac.load_mesh(path)
-
-
 def test_extrinsic_face_spectrum_of_a_small_mesh_has_k_values():
     # dense path: the kernel (lambda = 0) and the next eigenvalue
     s = dirac.spectrum(shapes.random_sphere(8, 0), 2, "extrinsic", method="face")
@@ -292,7 +149,7 @@ def test_intrinsic_face_spectrum_of_a_small_open_mesh():
 # ----------------------------------------------------------------------
 # property-based: random meshes, rigid motions, random corruptions
 CORRUPTIONS = ["none", "nan", "index", "flip", "duplicate_face", "repeat", "drop",
-               "unreferenced", "soup"]
+               "unreferenced", "soup", "inward", "pinch"]
 
 
 def _corrupt(V, F, kind, rng):
@@ -314,6 +171,13 @@ def _corrupt(V, F, kind, rng):
         V = np.vstack([V, rng.normal(size=(1, 3))])
     elif kind == "soup":
         V, F = V[F.ravel()], np.arange(F.size).reshape(-1, 3)
+    elif kind == "inward":
+        F = F[:, ::-1]
+    elif kind == "pinch":                # a mirror copy touching it at vertex 0
+        n = igl.per_vertex_normals(V, F)[0]
+        copy = V - 2 * np.outer((V - V[0]) @ n, n)
+        index = np.concatenate([[0], len(V) + np.arange(len(V) - 1)])
+        V, F = np.vstack([V, copy[1:]]), np.vstack([F, index[F][:, ::-1]])
     return V, F
 
 
@@ -338,17 +202,184 @@ def test_random_meshes_only_raise_documented_errors(n, seed, angles, shift, kind
     # gives a valid Mesh on which spectra work, or raises ValueError
     V, F = _corrupt(np.array(moved.vertices), np.array(moved.faces), kind,
                     np.random.default_rng(seed))
-    try:
-        dirac.Mesh(V, F)
-    except (ValueError, TypeError):
-        pass
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OrientationWarning)
+        try:
+            dirac.Mesh(V, F)
+        except (ValueError, TypeError) as err:
+            assert kind != "pinch" or "non-manifold vertices: 0 (2 fans)" in str(err), err
+        else:
+            assert kind != "pinch"
+    assert bool(caught) == (kind == "inward")            # an inward sphere never passes silently
     try:
         V2, F2 = repair(V, F)
     except ValueError as err:
         assert kind in ("nan", "index"), err
         return
-    fixed = dirac.Mesh(V2, F2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", OrientationWarning)
+        fixed = dirac.Mesh(V2, F2)
     assert fixed.n_faces >= len(moved.faces) - 1
+    assert np.all(component_volumes(fixed)[np.unique(fixed.face_components)] > 0) \
+        or not fixed.is_closed
     if fixed.is_closed:
         s = dirac.spectrum(fixed, 2)
         assert s.values.shape == (2,) and np.all(np.isfinite(s.values))
+
+
+# ----------------------------------------------------------------------
+# property-based: polygon files as other programs write them
+def _obj_text(mesh, rng):
+    """OBJ text in a random style: comments, 'i/t/n' or 'i//n' entries,
+    negative (relative) indices, a w coordinate, CRLF line ends."""
+    eol = "\r\n" if rng.random() < 0.5 else "\n"
+    lines = ["# exported by a test"] + ["v " + " ".join(repr(x) for x in v)
+                                        + (" 1.0" if rng.random() < 0.3 else "")
+                                        for v in mesh.vertices.tolist()]
+    lines += ["vt 0 0", "vn 0 0 1", "g part", "usemtl skin", "s off"]
+    n = mesh.n_vertices
+    for face in mesh.faces:
+        style = rng.integers(4)
+        entries = [str(i - n if style == 3 else i + 1) for i in face]
+        entries = [e + ("/1/1" if style == 1 else "//1" if style == 2 else "") for e in entries]
+        lines.append("f  " + " ".join(entries))
+    return eol.join(lines) + eol
+
+
+def _off_text(mesh, rng):
+    header = (f"OFF {mesh.n_vertices} {mesh.n_faces} 0" if rng.random() < 0.5 else
+              f"OFF\n# a comment\n{mesh.n_vertices} {mesh.n_faces} 0")
+    vertices = [" ".join(repr(x) for x in v) for v in mesh.vertices.tolist()]
+    faces = [f"{len(f)} " + " ".join(str(i) for i in f) + (" 255 0 0" if rng.random() < 0.3
+                                                          else "") for f in mesh.faces]
+    return "\n".join([header] + vertices + faces) + "\n"
+
+
+def _ply_bytes(mesh, order):
+    header = (f"ply\nformat binary_{'little' if order == '<' else 'big'}_endian 1.0\n"
+              f"element vertex {mesh.n_vertices}\nproperty double x\nproperty double y\n"
+              f"property double z\nelement face {mesh.n_faces}\n"
+              "property list uchar int vertex_indices\nend_header\n").encode()
+    body = b"".join(struct.pack(order + "3d", *v) for v in mesh.vertices.tolist())
+    body += b"".join(struct.pack(f"{order}B{len(f)}i", len(f), *f) for f in mesh.faces)
+    return header + body
+
+
+def _polygon_mesh(n_lat, n_lon, seed):
+    """A UV sphere of quads and pole triangles, some quads split in two,
+    rigidly moved: a mixed polygon mesh without symmetries of its loops."""
+    m = shapes.uv_sphere(n_lat, n_lon, quads=True)
+    rng = np.random.default_rng(seed)
+    faces = []
+    for f in (list(map(int, f)) for f in m.faces):
+        if len(f) == 4 and rng.random() < 0.3:
+            faces += [f[:3], [f[0], f[2], f[3]]]
+        else:
+            faces.append(f)
+    return dirac.Mesh(m.vertices @ rotation(rng.uniform(-np.pi, np.pi, 3)).T
+                      + rng.normal(size=3), faces)
+
+
+@settings(max_examples=25, deadline=None)
+@given(n_lat=st.integers(3, 7), n_lon=st.integers(3, 9), seed=st.integers(0, 2 ** 32 - 1),
+       kind=st.sampled_from(["obj", "off", "ply<", "ply>", "stl"]))
+def test_random_polygon_files_read_back_as_written(tmp_path_factory, n_lat, n_lon, seed,
+                                                   kind):
+    mesh = _polygon_mesh(n_lat, n_lon, seed)
+    rng = np.random.default_rng(seed)
+    path = tmp_path_factory.mktemp("files") / f"mesh.{kind[:3]}"
+    if kind == "obj":
+        path.write_bytes(_obj_text(mesh, rng).encode())
+    elif kind == "off":
+        path.write_text(_off_text(mesh, rng))
+    elif kind == "stl":
+        dirac.save_mesh(mesh, path)
+    else:
+        path.write_bytes(_ply_bytes(mesh, kind[3]))
+    back = load_mesh(path)
+    if kind == "stl":         # triangles, vertices in order of appearance
+        assert np.array_equal(back.vertices[back.faces], mesh.vertices[mesh.triangles])
+    else:
+        assert np.array_equal(back.vertices, mesh.vertices)
+        assert np.array_equal(back.face_sizes, mesh.face_sizes)
+        assert np.array_equal(back.corners, mesh.corners)
+        assert dirac.willmore_energy(back) == dirac.willmore_energy(mesh)
+    V, F = read_mesh(path, triangulate=True)
+    assert np.isclose(0.5 * igl.doublearea(V, np.asarray(F)).sum(), mesh.total_area,
+                      rtol=1e-12)
+
+
+# ----------------------------------------------------------------------
+# property-based: orientation of each closed component
+@settings(max_examples=15, deadline=None)
+@given(n=st.integers(8, 20), seed=st.integers(0, 2 ** 32 - 1),
+       flips=st.lists(st.booleans(), min_size=2, max_size=3))
+def test_random_inward_components_never_pass_silently(n, seed, flips):
+    """Spheres, some of them inward: Mesh warns exactly when one is, names
+    those, and outward=True gives the outward mesh, spectrum and all."""
+    parts = [shapes.random_sphere(n, seed + i) for i in range(len(flips))]
+    V = np.vstack([p.vertices + [3.0 * i, 0, 0] for i, p in enumerate(parts)])
+    offsets = np.cumsum([0] + [p.n_vertices for p in parts])
+    F_out = np.vstack([np.asarray(p.faces) + o for p, o in zip(parts, offsets)])
+    F_in = np.vstack([np.asarray(p.faces)[:, ::-1] + o if flip else np.asarray(p.faces) + o
+                      for p, o, flip in zip(parts, offsets, flips)])
+    outward = dirac.Mesh(V, F_out)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OrientationWarning)
+        as_given = dirac.Mesh(V, F_in)
+        fixed = dirac.Mesh(V, F_in, outward=True)
+    if not any(flips):
+        assert not caught
+        return
+    named = {int(c) for c in __import__("re").findall(r"(\d+) \(\d+ faces",
+                                                      str(caught[0].message))}
+    assert named == {i for i, flip in enumerate(flips) if flip}
+    assert np.all(component_volumes(as_given)[list(named)] < 0)
+    assert np.array_equal(fixed.faces, outward.faces)
+    a = dirac.spectrum(fixed, 2, method="vertex").values
+    assert np.allclose(a, dirac.spectrum(outward, 2, method="vertex").values, rtol=1e-10)
+
+
+# ----------------------------------------------------------------------
+# property-based: spheres glued at a vertex
+@settings(max_examples=15, deadline=None)
+@given(n=st.integers(8, 20), seed=st.integers(0, 2 ** 32 - 1),
+       size=st.floats(0.2, 3.0), which=st.integers(0, 7))
+def test_spheres_glued_at_a_vertex_are_rejected_and_repaired(n, seed, size, which):
+    a = shapes.random_sphere(n, seed)
+    b = shapes.random_sphere(n, seed + 1)
+    i = which % a.n_vertices
+    point, normal = a.vertices[i], a.vertex_normals[i]
+    j = int(np.argmin(b.vertices @ normal))                # b's vertex facing a
+    Vb = (b.vertices - b.vertices[j]) * size + point
+    index = np.arange(b.n_vertices) + a.n_vertices - (np.arange(b.n_vertices) > j)
+    index[j] = i
+    V = np.vstack([a.vertices, np.delete(Vb, j, axis=0)])
+    F = np.vstack([a.faces, index[b.faces]])
+    with pytest.raises(ValueError, match=rf"non-manifold vertices .*: {i} \(2 fans\)"):
+        dirac.Mesh(V, F)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", OrientationWarning)
+        fixed = dirac.Mesh(*repair(V, F))
+    assert fixed.n_components == 2 and fixed.n_vertices == len(V) + 1
+    assert fixed.is_closed and fixed.euler_characteristic == 4
+    assert np.all(component_volumes(fixed) > 0)
+
+
+# ----------------------------------------------------------------------
+# a mesh without interior edges: no operator to solve with
+def test_a_single_triangle_gets_a_clear_error_everywhere():
+    """Before: spectrum, dirac_immersion, fair, paint_curvature and
+    transfer_curvature all raised an IndexError deep inside."""
+    one = dirac.Mesh(np.eye(3), [[0, 1, 2]])
+    two = dirac.Mesh(np.vstack([np.eye(3), np.eye(3) + 2]), [[0, 1, 2], [3, 4, 5]])
+    calls = [lambda m: dirac.spectrum(m, 1),
+             lambda m: dirac.paint_curvature(m, np.zeros(m.n_faces)),
+             lambda m: dirac.transfer_curvature(m, m),
+             lambda m: dirac.solve_spin(m, None, method="face")]
+    immersions = [dirac.dirac_immersion, lambda m: dirac.fair(m, 1, progress=False)]
+    for mesh, count, tried in ((one, "1 face", calls + immersions),
+                               (two, "2 faces, none sharing an edge", calls)):
+        for call in tried:
+            with pytest.raises(ValueError, match=f"no interior edges \\({count}\\)"):
+                call(mesh)

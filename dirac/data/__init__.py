@@ -5,7 +5,8 @@ package, by a file name, the URL of a byte-for-byte copy in a public
 repository pinned to a commit, its SHA-256 hash and its credit. A name is
 looked up in
 
-1. the directory in the environment variable ``DIRAC_DATA_DIR``, if set;
+1. the directory in the environment variable ``DIRAC_DATA_DIR``, if set (it
+   must exist: a mistyped directory is an error, not silently skipped);
 2. the user cache, ``pooch.os_cache("dirac")`` or ``DIRAC_CACHE_DIR``;
 3. its URL, downloaded into the cache.
 
@@ -13,14 +14,17 @@ Every file is checked against its hash before use, wherever it was found,
 so a network is never needed when ``DIRAC_DATA_DIR`` holds the files.
 
 ``python -m dirac.data fetch [NAME ...]`` makes meshes available (all of
-them without names) and prints one line per mesh. :func:`dirac.load_mesh`
-reads a registered mesh by its name.
+them without names) and prints one line per mesh, or one line saying what
+went wrong (exit status 2). :func:`dirac.load_mesh` reads a registered mesh
+by its name.
 """
 
 import argparse
 import csv
 import difflib
+import logging
 import os
+import sys
 from importlib import resources
 from pathlib import Path
 from typing import NamedTuple
@@ -91,6 +95,19 @@ def _cache_dir():
     return Path(os.environ.get("DIRAC_CACHE_DIR") or pooch.os_cache("dirac"))
 
 
+def _data_dirs():
+    """[DIRAC_DATA_DIR] if it is set (NotADirectoryError if it is not a
+    directory), else []."""
+    folder = os.environ.get("DIRAC_DATA_DIR")
+    if not folder:
+        return []
+    if not Path(folder).is_dir():
+        raise NotADirectoryError(
+            f"DIRAC_DATA_DIR is {folder}, which is not a directory: point it at the "
+            "directory holding the registered meshes (see data/README.md), or unset it")
+    return [Path(folder)]
+
+
 def _check_hash(path, expected):
     actual = pooch.file_hash(str(path), alg="sha256")
     if actual != expected:
@@ -121,24 +138,30 @@ def fetch(name):
     ValueError
         For an unknown name, or a file whose SHA-256 differs from the
         registry's.
+    NotADirectoryError
+        If ``DIRAC_DATA_DIR`` is set to something that is not a directory.
     ConnectionError
         If the file is nowhere on disk and cannot be downloaded.
     """
     source = _source(name)
-    folders = [Path(os.environ["DIRAC_DATA_DIR"])] if os.environ.get("DIRAC_DATA_DIR") else []
-    for folder in folders + [_cache_dir()]:
+    for folder in _data_dirs() + [_cache_dir()]:
         path = folder / source.file
         if path.is_file():
             _check_hash(path, source.sha256)
             return path
+    logger = pooch.get_logger()
+    level = logger.level
+    logger.setLevel(logging.WARNING)         # no "Downloading data from ..." line
     try:
         return Path(pooch.retrieve(source.url, known_hash=f"sha256:{source.sha256}",
                                    fname=source.file, path=_cache_dir(), progressbar=True))
     except OSError as err:
         raise ConnectionError(
-            f"could not download {source.file} from {source.url} ({err}). Without a "
-            "network, set DIRAC_DATA_DIR to a directory holding the registered files "
-            "(see data/README.md).") from err
+            f"could not download {source.file} from {source.url} ({type(err).__name__}: "
+            "no network?). Without a network, set DIRAC_DATA_DIR to a directory holding "
+            "the registered files (see data/README.md).") from err
+    finally:
+        logger.setLevel(level)
 
 
 def fetch_all():
@@ -153,7 +176,15 @@ def fetch_all():
 
 
 def main(argv=None):
-    """``python -m dirac.data fetch [NAME ...]``: fetch meshes, print their paths."""
+    """``python -m dirac.data fetch [NAME ...]``: fetch meshes, print their paths.
+
+    Returns
+    -------
+    int
+        Exit status: 0 when every mesh is available, 2 after one line on
+        stderr saying why one is not (unknown name, no network, a hash
+        mismatch, a bad ``DIRAC_DATA_DIR``).
+    """
     parser = argparse.ArgumentParser(prog="python -m dirac.data",
                                      description=__doc__.split("\n")[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -162,4 +193,10 @@ def main(argv=None):
     fetch_cmd.add_argument("names", nargs="*", metavar="NAME", help="registry names")
     args = parser.parse_args(argv)
     for name in args.names or registry():
-        print(f"{name:<16} {fetch(name)}")
+        try:
+            path = fetch(name)
+        except (ValueError, OSError) as err:
+            print(f"{parser.prog} fetch: error: {' '.join(str(err).split())}", file=sys.stderr)
+            return 2
+        print(f"{name:<16} {path}")
+    return 0

@@ -1,4 +1,6 @@
 """``python -m dirac.data fetch [NAME ...]``, see :func:`dirac.data.main`."""
+import sys
+
 from . import main
 
-main()
+sys.exit(main())
