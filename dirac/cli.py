@@ -1,12 +1,12 @@
 """The ``dirac`` command line: Dirac operators on one's own meshes.
 
 ``dirac COMMAND --help`` describes each command; ``python -m dirac`` is the
-same program. MESH arguments are a file path (obj, off, ply, stl, ...; OBJ
-files may hold polygons) or a registry name such as ``spot`` (see
-``dirac.data.registry``). Exit status: 0 on success, 2 with a one-line
-message on bad input (unknown mesh, unreadable file, invalid mesh, k out of
-range, a malformed expression), 1 if ``dirac info`` finds an invalid mesh
-or a figure notebook fails.
+same program. MESH arguments are read by :func:`dirac.io.load_mesh`.
+Outputs are checked before any computation (:func:`dirac.io.check_output_path`)
+and written atomically (:func:`dirac.io.atomic_write`); a surface is checked
+(:func:`dirac.quality.check_surface`) before it is written. Exit status: 0 on
+success, 2 with a one-line message on bad input or a degenerate result, 1 if
+``dirac info`` finds an invalid mesh or a figure notebook fails.
 """
 
 import argparse
@@ -24,18 +24,21 @@ from tqdm.auto import tqdm
 from . import __version__, plot
 from . import quaternion as Q
 from .curvature import willmore_energy
+from .data import registry
 from .eigensolver import ConvergenceError
 from .expressions import FUNCTIONS, evaluate_expression
 from .immersion import dirac_immersion, fair
-from .io import read_mesh, read_validated, save_mesh
-from .mesh import Mesh
+from .io import (MESH_SUFFIXES, atomic_path, atomic_write, check_output_path, load_mesh,
+                 mesh_file, read_mesh, save_mesh)
 from .metrics import align
 from .painting import paint_curvature, transfer_curvature, transfer_curvature_iterative
+from .quality import check_surface, willmore_share
 from .spectra import spectrum
 
 __all__ = ["main", "face_rho"]
 
 _PROG = "dirac"
+_TOP_SHARE = 0.5      # warn when 1 % of the faces (at least one) carry half of W or more
 
 
 def face_rho(mesh, spec):
@@ -75,29 +78,19 @@ def face_rho(mesh, spec):
 
 
 # ----------------------------------------------------------------------
-# output helpers
-class _Steps:
-    """A tqdm bar over named stages (stderr), silent with --quiet or when
-    stderr is not a terminal."""
+# inputs, outputs and progress
+@contextlib.contextmanager
+def _stages(names, quiet):
+    """A tqdm bar over named stages (stderr), silent with --quiet or off a
+    terminal; yields ``step(i)``, which starts stage i."""
+    with tqdm(total=len(names), disable=not _progress(quiet), file=sys.stderr, leave=False,
+              bar_format="{desc:<28} {bar} {n_fmt}/{total_fmt} [{elapsed}]") as bar:
+        def step(index):
+            bar.set_description_str(names[index])
+            bar.update(index - bar.n)
 
-    def __init__(self, names, quiet):
-        self.bar = tqdm(total=len(names), disable=not _progress(quiet), file=sys.stderr,
-                        leave=False,
-                        bar_format="{desc:<28} {bar} {n_fmt}/{total_fmt} [{elapsed}]")
-        self.names = list(names)
-
-    def __enter__(self):
-        return self
-
-    def step(self, index):
-        self.bar.set_description_str(self.names[index])
-        if index:
-            self.bar.update(1)
-
-    def __exit__(self, kind, *exc):
-        if kind is None:
-            self.bar.update(self.bar.total - self.bar.n)
-        self.bar.close()
+        yield step
+        bar.update(bar.total - bar.n)
 
 
 def _progress(quiet):
@@ -105,174 +98,204 @@ def _progress(quiet):
     return not quiet and sys.stderr.isatty()
 
 
-def _save_png(fig, path):
+def _inputs(args, *names):
+    """The files of the MESH arguments, and every output checked against them
+    before anything is computed."""
+    files = [mesh_file(name) for name in names]
+    outputs = [(getattr(args, "output", None), MESH_SUFFIXES),
+               (getattr(args, "png", None) or getattr(args, "plot", None), (".png",))]
+    outputs += [(getattr(args, key, None), None) for key in ("csv", "phi_csv")]
+    for path, suffixes in outputs:
+        if path is not None and path != "-":
+            check_output_path(path, suffixes, files, args.force)
+    return files
 
-    path = Path(path)
-    if path.suffix.lower() != ".png":
-        raise ValueError(f"images are written as PNG: {path} must end in .png")
-    if not path.parent.is_dir():
-        raise FileNotFoundError(f"cannot write {path}: no directory {path.parent}")
-    plot.savefig(fig, path)
+
+def _load(path, args):
+    return load_mesh(path, triangulate=args.triangulate, repair=args.repair)
+
+
+@contextlib.contextmanager
+def _text_output(path):
+    """stdout for "-", else an atomic write of the file."""
+    if path == "-":
+        yield sys.stdout
+    else:
+        with atomic_write(path) as file:
+            yield file
+
+
+def _save_png(fig, path):
+    with atomic_path(path) as tmp:
+        plot.savefig(fig, tmp)
+    plt.close(fig)
+
+
+def _write_surface(args, mesh, out):
+    """Check the result against its input (exit 2 with the reasons if it is
+    degenerate), then write it and the picture."""
+    check = check_surface(mesh, out)
+    if check.degenerate:
+        hint = ("on a mesh with boundary the face problem's eigenfunctions are not smooth: "
+                "try --method vertex" if not mesh.is_closed else
+                "try --averaging covariant, or --repair")
+        raise ValueError(f"{check.summary()}; nothing was written; {hint}")
+    save_mesh(out, args.output)
+    if args.png:
+        titles = [f"{name}, W = {willmore_energy(m):.2f}"
+                  for name, m in (("input", mesh), (args.command, out))]
+        _save_png(plot.render_row([mesh, out], titles=titles,
+                                  cull=mesh.is_closed and out.is_closed), args.png)
+
+
+def _deform(args, names, stage, compute):
+    """The commands that write one surface: outputs checked, meshes loaded,
+    ``compute(*meshes)``, the result checked and written."""
+    files = _inputs(args, *names)
+    with _stages(["loading", stage, "writing output"], args.quiet) as step:
+        step(0)
+        meshes = [_load(f, args) for f in files]
+        step(1)
+        out = compute(*meshes)
+        step(2)
+        _write_surface(args, meshes[0], out)
+    return meshes, out
+
+
+def _solver(args):
+    return dict(method=args.method, averaging=args.averaging)
 
 
 # ----------------------------------------------------------------------
 # commands
 def _cmd_info(args):
-
-    V, F, label = read_mesh(args.mesh, args.repair)
-    sizes = np.array([len(f) for f in F])
+    path = mesh_file(args.mesh)
+    try:
+        mesh = _load(path, args)
+    except (ValueError, TypeError) as err:
+        mesh, reason = None, str(err).removeprefix(f"{path}: ")
+        V, F = read_mesh(path, triangulate=args.triangulate)
+        sizes = np.array([len(f) for f in F])
+    else:
+        V, sizes = mesh.vertices, mesh.face_sizes
     kinds = ", ".join(f"{c} {'triangles' if s == 3 else 'quads' if s == 4 else f'{s}-gons'}"
                       for s, c in zip(*np.unique(sizes, return_counts=True)))
-    print(f"mesh             {label}")
+    print(f"mesh             {path}")
     print(f"vertices         {V.shape[0]}")
-    print(f"faces            {len(F)} ({kinds})")
-    try:
-        mesh = Mesh(V, F)
-    except (ValueError, TypeError) as err:
-        print(f"valid            no: {err}")
+    print(f"faces            {sizes.size} ({kinds})")
+    if mesh is None:
+        print(f"valid            no: {reason}")
         return 1
-    print(f"boundary loops   {mesh.n_boundary_loops}")
-    print(f"components       {mesh.n_components}")
-    print(f"Euler char.      {mesh.euler_characteristic}")
-    print(f"genus            {mesh.genus}")
-    print(f"total area       {mesh.total_area:.6g}")
-    print(f"Willmore energy  {willmore_energy(mesh):.6g}   (Eq. 11; 4 pi = {4 * np.pi:.4f})")
+    share, top = willmore_share(mesh)
     net = mesh.net_violation
-    print(f"net violation    {net:.3g}" + ("   (planar faces)" if net < 1e-12 else ""))
-    print("valid            yes" + ("" if mesh.is_simply_connected else
-                                     "   (not simply connected: no Dirac immersion or fairing)"))
+    rows = [("boundary loops", mesh.n_boundary_loops), ("components", mesh.n_components),
+            ("Euler char.", mesh.euler_characteristic), ("genus", mesh.genus),
+            ("total area", f"{mesh.total_area:.6g}"),
+            ("Willmore energy", f"{willmore_energy(mesh):.6g}   (Eq. 11; 4 pi = 12.5664)"),
+            ("top 1% of faces", f"{share:.1%} of W   ({top} faces)"),
+            ("net violation", f"{net:.3g}" + ("   (planar faces)" if net < 1e-12 else "")),
+            ("valid", "yes" + ("" if mesh.is_simply_connected else
+                               "   (not simply connected: no Dirac immersion or fairing)"))]
+    print("\n".join(f"{name:<16} {value}" for name, value in rows))
+    if share >= _TOP_SHARE:
+        warnings.warn(f"the top 1% of faces ({top}) carry {share:.1%} of the Willmore "
+                      "energy: a few near-folded or degenerate faces dominate W, which then "
+                      "says little about the shape (repair or remesh them)")
     return 0
 
 
 def _cmd_spectrum(args):
-
-    with _Steps(["loading mesh", "solving eigenproblem", "writing output"],
-                args.quiet) as steps:
-        steps.step(0)
-        mesh = read_validated(args.mesh, args.repair)
-        method = args.method
-        steps.step(1)
-        s = spectrum(mesh, args.k, operator=args.operator, method=method,
-                     averaging=args.averaging)
-        steps.step(2)
+    if args.csv == "-" and args.phi_csv == "-":
+        raise ValueError("only one of --csv and --phi-csv can go to stdout ('-')")
+    path, = _inputs(args, args.mesh)
+    with _stages(["loading mesh", "solving eigenproblem", "writing output"],
+                 args.quiet) as step:
+        step(0)
+        mesh = _load(path, args)
+        step(1)
+        s = spectrum(mesh, args.k, operator=args.operator, **_solver(args))
+        step(2)
         magnitude = Q.norm(s.phi)                                  # (k, m)
-        if args.csv:
-            path = Path(args.csv)
-            header = "index,eigenvalue"
-            rows = np.column_stack([np.arange(1, s.values.size + 1), s.values])
-            np.savetxt(path, rows, delimiter=",", header=header, comments="",
-                       fmt=["%d", "%.12g"])
-        if args.phi_csv:
-            header = "face,x,y,z," + ",".join(f"abs_phi_{i}" for i in range(1, s.values.size + 1))
-            rows = np.column_stack([np.arange(mesh.n_faces), mesh.face_centroids, magnitude.T])
-            np.savetxt(Path(args.phi_csv), rows, delimiter=",", header=header, comments="",
-                       fmt=["%d"] + ["%.12g"] * (rows.shape[1] - 1))
+        index = np.arange(1, s.values.size + 1)
+        tables = [(args.csv, "index,eigenvalue", np.column_stack([index, s.values])),
+                  (args.phi_csv, "face,x,y,z," + ",".join(f"abs_phi_{i}" for i in index),
+                   np.column_stack([np.arange(mesh.n_faces), mesh.face_centroids,
+                                    magnitude.T]))]
+        written = [path for path, _, _ in tables if path]
+        for path, header, rows in tables:
+            if path:
+                with _text_output(path) as file:
+                    np.savetxt(file, rows, delimiter=",", header=header, comments="",
+                               fmt=["%d"] + ["%.12g"] * (rows.shape[1] - 1))
         if args.plot:
             _save_png(_spectrum_figure(mesh, s, magnitude), args.plot)
-    print(f"# {s.operator} Dirac operator, method {s.method}"
-          + (f", {s.averaging} averaging" if s.averaging else "")
-          + f", {mesh.n_faces} faces; eigenvalues in 1/length")
-    for i, value in enumerate(s.values, 1):
-        print(f"{i:4d} {value: .10g}")
+            written.append(args.plot)
+    report = sys.stderr if "-" in written else sys.stdout
+    if report is sys.stdout:
+        print(f"# {s.operator} Dirac operator, method {s.method}"
+              + (f", {s.averaging} averaging" if s.averaging else "")
+              + f", {mesh.n_faces} faces; eigenvalues in 1/length")
+        for i, value in enumerate(s.values, 1):
+            print(f"{i:4d} {value: .10g}")
+    files = [str(f) for f in written if f != "-"]
+    if files:
+        print(f"# wrote {', '.join(files)}", file=report)
     return 0
 
 
 def _spectrum_figure(mesh, s, magnitude, panels=5):
-
-    n = min(panels, s.values.size)
-    fig, axes = plt.subplots(1, n + 1, figsize=(3.2 * (n + 1), 3.2), layout="constrained")
+    """The spectrum and |phi| of the eigenfunctions nearest zero."""
+    nearest = np.argsort(np.abs(s.values), kind="stable")[:panels]
+    fig, axes = plt.subplots(1, nearest.size + 1, figsize=(3.2 * (nearest.size + 1), 3.2),
+                             layout="constrained")
     plot.plot_spectra([s.values], ax=axes[0], title=f"{s.operator}, {s.method}")
-    for i in range(n):
-        plot.render(mesh, magnitude[i], axes[i + 1], colorbar=False,
-                    title=f"|phi_{i + 1}|, lambda = {s.values[i]:.4g}",
-                    cull=mesh.is_closed)
+    for ax, i in zip(axes[1:], nearest):
+        plot.render(mesh, magnitude[i], ax, colorbar=False,
+                    title=f"|phi_{i + 1}|, lambda = {s.values[i]:.4g}", cull=mesh.is_closed)
     return fig
 
 
-def _render_pair(before, after, titles):
-
-    return plot.render_row([before, after], titles=titles,
-                           cull=before.is_closed and after.is_closed)
-
-
 def _cmd_immersion(args):
-
-    with _Steps(["loading mesh", "Dirac immersion", "writing output"], args.quiet) as steps:
-        steps.step(0)
-        mesh = read_validated(args.mesh, args.repair)
-        steps.step(1)
-        out = dirac_immersion(mesh, args.k, method=args.method,
-                              averaging=args.averaging)
-        steps.step(2)
-        save_mesh(out, args.output)
-        w0, w1 = willmore_energy(mesh), willmore_energy(out)
-        if args.png:
-            _save_png(_render_pair(mesh, out, [f"input, W = {w0:.2f}",
-                                               f"immersion {args.k}, W = {w1:.2f}"]), args.png)
-    print(f"wrote {args.output}: Dirac immersion {args.k} of {mesh!r}; "
-          f"Willmore energy {w0:.6g} -> {w1:.6g}")
+    (mesh,), out = _deform(args, [args.mesh], "Dirac immersion",
+                           lambda m: dirac_immersion(m, args.k, **_solver(args)))
+    print(f"wrote {args.output}: Dirac immersion {args.k} of {mesh!r}; Willmore energy "
+          f"{willmore_energy(mesh):.6g} -> {willmore_energy(out):.6g}")
     return 0
 
 
 def _cmd_fair(args):
-
-    mesh = read_validated(args.mesh, args.repair)
-    meshes = fair(mesh, args.iterations, progress=_progress(args.quiet),
-                  method=args.method, averaging=args.averaging)
-    save_mesh(meshes[-1], args.output)
-    energies = [willmore_energy(m) for m in meshes]
-    if args.png:
-        _save_png(_render_pair(meshes[0], meshes[-1],
-                               [f"input, W = {energies[0]:.2f}",
-                                f"{args.iterations} iterations, W = {energies[-1]:.2f}"]),
-                  args.png)
+    path, = _inputs(args, args.mesh)
+    mesh = _load(path, args)
+    meshes = fair(mesh, args.iterations, progress=_progress(args.quiet), **_solver(args))
+    _write_surface(args, mesh, meshes[-1])
     print("# iteration  Willmore energy")
-    for i, w in enumerate(energies):
-        print(f"{i:4d} {w:.8g}")
+    for i, m in enumerate(meshes):
+        print(f"{i:4d} {willmore_energy(m):.8g}")
     print(f"wrote {args.output}")
     return 0
 
 
 def _cmd_transfer(args):
+    def transfer(source, target):
+        options = dict(operator=args.operator, **_solver(args))
+        if not args.iterations:
+            return transfer_curvature(source, target, **options)
+        return transfer_curvature_iterative(source, target, iterations=args.iterations,
+                                            progress=_progress(args.quiet), **options)[-1]
 
-    with _Steps(["loading meshes", "spin transformation", "writing output"],
-                args.quiet) as steps:
-        steps.step(0)
-        source = read_validated(args.source, args.repair)
-        target = read_validated(args.target, args.repair)
-        method = args.method
-        steps.step(1)
-        if args.iterations:
-            out = transfer_curvature_iterative(source, target, iterations=args.iterations,
-                                               operator=args.operator, method=method,
-                                               averaging=args.averaging,
-                                               progress=_progress(args.quiet))[-1]
-        else:
-            out = transfer_curvature(source, target, operator=args.operator, method=method,
-                                     averaging=args.averaging)
-        steps.step(2)
-        save_mesh(out, args.output)
-    _, error = align(out, target)
+    (_, target), out = _deform(args, [args.source, args.target], "spin transformation",
+                               transfer)
     print(f"wrote {args.output}: {args.source} with the curvature of {args.target} "
-          f"({args.operator}); distance to the target after similarity alignment "
-          f"{error:.4g}")
+          f"({args.operator}); RMS distance to the target after similarity alignment, "
+          f"relative to the target's bounding-box diagonal: {align(out, target)[1]:.4g}")
     return 0
 
 
 def _cmd_paint(args):
-
-    with _Steps(["loading mesh", "spin transformation", "writing output"],
-                args.quiet) as steps:
-        steps.step(0)
-        mesh = read_validated(args.mesh, args.repair)
-        rho = face_rho(mesh, args.rho)
-        steps.step(1)
-        out = paint_curvature(mesh, rho, operator=args.operator, method=args.method,
-                              averaging=args.averaging)
-        steps.step(2)
-        save_mesh(out, args.output)
-        if args.png:
-            _save_png(_render_pair(mesh, out, ["input", f"painted: {args.rho}"]), args.png)
+    (mesh,), _ = _deform(args, [args.mesh], "spin transformation",
+                         lambda m: paint_curvature(m, face_rho(m, args.rho), **_solver(args),
+                                                   operator=args.operator))
+    rho = face_rho(mesh, args.rho)
     print(f"wrote {args.output}: {mesh!r} painted with rho in "
           f"[{rho.min():.4g}, {rho.max():.4g}] ({args.operator})")
     return 0
@@ -314,166 +337,150 @@ class _Parser(argparse.ArgumentParser):
 
 
 _EPILOG = """\
-MESH is a file (obj, off, ply, stl; OBJ files may hold polygons) or a
-registry name: spot, spot_sphere, bunny, bunny_fine, teddy, homer,
-cheburashka, fandisk, woody, cat, lion, camel_gallop_01/03/06, man,
-woman, tpose_man, walking_woman, armadillo.
+MESH is a mesh file (obj, off, ply or stl: polygons are kept, STL corners
+that coincide exactly are merged) or a registry name: {names}.
+
+Outputs are checked before the computation and written through a temporary
+file; an output may overwrite an input only with --force. A degenerate
+result (folded edges, quasi-conformal error above 10) is not written.
 
 examples:
   dirac info spot
   dirac spectrum spot -k 10 --csv spot.csv --plot spot.png
-  dirac spectrum woody -k 6 --operator extrinsic
+  dirac spectrum woody -k 6 --operator extrinsic --csv -
   dirac immersion spot -k 1 -o spot_immersion.obj --png spot_immersion.png
   dirac fair spot --iterations 5 -o spot_fair.obj
   dirac transfer spot_sphere spot -o cow.obj
   dirac paint spot_sphere --rho "10*x*y*z" --operator extrinsic -o painted.obj
   dirac figures --fast --only fig07
 
-exit status: 0 on success, 2 on bad input (one line on stderr), 1 if
-'dirac info' finds an invalid mesh or a figure notebook fails."""
+exit status: 0 on success, 2 on bad input or a degenerate result (one line
+on stderr), 1 if 'dirac info' finds an invalid mesh or a figure notebook
+fails."""
+
+_RHO = """\
+Solve D phi = rho phi (Eq. 27) and spin-transform the mesh by phi.
+
+RHO is a file or an expression. A file (.npy, or text with one number per
+face) holds rho itself, integrated per face (units of length). An expression
+in x, y, z (the face centroids), such as 'y', 'x*y*z' or
+'exp(-(x**2+y**2)/0.1)', gives a mean curvature (units 1/length) that is
+integrated over each face, rho_i = f(c_i) A_i. With the intrinsic operator
+it is the new mean curvature ('1' keeps the unit sphere), with the extrinsic
+one its change ('0' is the identity). Expressions are parsed, never
+executed: numbers, x, y, z, pi, e, + - * / ** %, and {functions}."""
 
 
 def _parser():
+    def options(*specs):
+        parent = argparse.ArgumentParser(add_help=False)
+        for flags, kwargs in specs:
+            parent.add_argument(*flags, **kwargs)
+        return parent
 
-    common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("-q", "--quiet", action="store_true",
-                        help="no progress bars (they are only shown on a terminal)")
-    common.add_argument("--repair", action="store_true",
-                        help="repair the mesh first with dirac.repair (merge duplicate "
-                             "vertices, split non-manifold edges, orient faces)")
-
-    solver = argparse.ArgumentParser(add_help=False)
-    solver.add_argument("--method", choices=("auto", "vertex", "face"), default="auto",
-                        help="eigenproblem: 'vertex' (Eq. 26, vertex quaternions averaged "
-                             "to faces; smooth on closed meshes) or 'face' (Eq. 25; for "
-                             "meshes with boundary). Default 'auto': vertex on closed "
-                             "meshes, face on open ones")
-    solver.add_argument("--averaging", choices=("plain", "covariant"), default="plain",
-                        help="vertex-to-face averaging of the vertex method: 'plain' (the "
-                             "paper's text, default) or 'covariant' (the authors' code; "
-                             "better on noisy or thin meshes)")
+    common = options(
+        (["-q", "--quiet"], dict(action="store_true", help="no progress bars (they are only "
+                                                           "shown on a terminal)")),
+        (["--repair"], dict(action="store_true", help="repair the mesh first with dirac.repair "
+                            "(merge duplicate vertices, split non-manifold edges and vertices, "
+                            "orient faces)")),
+        (["--triangulate"], dict(action="store_true", help="fan-triangulate polygons")),
+        (["--force"], dict(action="store_true", help="let an output overwrite an input")))
+    solver = options(
+        (["--method"], dict(choices=("auto", "vertex", "face"), default="auto", help=(
+            "eigenproblem: 'vertex' (Eq. 26, vertex quaternions averaged to faces; smooth on "
+            "closed meshes) or 'face' (Eq. 25; for meshes with boundary). Default 'auto': "
+            "vertex on closed meshes, face on open ones"))),
+        (["--averaging"], dict(choices=("plain", "covariant"), default="plain", help=(
+            "vertex-to-face averaging of the vertex method: 'plain' (the paper's text, "
+            "default) or 'covariant' (the authors' code; better on noisy or thin meshes)"))))
+    writer = options(
+        (["-o", "--output"], dict(required=True, metavar="OUT.obj",
+                                  help="where to write the result (.obj, .off, .ply, .stl)")),
+        (["--png"], dict(metavar="FILE.png", help="draw input and result side by side")))
+    operator = options((["--operator"], dict(choices=("intrinsic", "extrinsic"),
+                                             default="intrinsic",
+                                             help="Dirac operator (default intrinsic)")))
 
     parser = _Parser(prog=_PROG, formatter_class=_Formatter,
                      description="Intrinsic and extrinsic discrete Dirac operators (Ye et "
                                  "al., SGP 2018) on your own meshes.",
-                     epilog=_EPILOG)
+                     epilog=_EPILOG.format(names=", ".join(registry())))
     parser.add_argument("--version", action="version", version=f"dirac {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     commands.required = True
 
-    def command(name, help, description, parents=(common,)):
-        return commands.add_parser(name, help=help, description=description,
-                                   parents=list(parents),
-                                   formatter_class=_Formatter)
+    def command(name, run, help, description, parents=(common,), meshes=("mesh",)):
+        p = commands.add_parser(name, help=help, description=description,
+                                parents=list(parents), formatter_class=_Formatter)
+        for mesh in meshes:
+            p.add_argument(mesh, metavar=mesh.upper(), help="mesh file or registry name")
+        p.set_defaults(run=run)
+        return p
 
-    p = command("info", "vertex and face counts, topology, Willmore energy, validation",
-                "Print the vertex and face counts, face kinds, boundary loops, connected "
-                "components, Euler characteristic and genus, total area, Willmore energy "
-                "(Eq. 11) and whether the mesh passes dirac.Mesh's validation (exit "
-                "status 1 and the reason if it does not).")
-    p.add_argument("mesh", metavar="MESH", help="mesh file or registry name")
-    p.set_defaults(run=_cmd_info)
-
-    p = command("spectrum", "eigenvalues of the intrinsic or extrinsic Dirac operator",
-                "Print the K eigenvalues of smallest magnitude (units 1/length, each "
-                "listed once per quaternionic multiplicity) of the intrinsic (Eq. 19) or "
-                "extrinsic (Eq. 13) Dirac operator; optionally write them, the per-face "
-                "magnitudes |phi| of the eigenfunctions, or a picture.",
-                parents=(common, solver))
-    p.add_argument("mesh", metavar="MESH", help="mesh file or registry name")
-    p.add_argument("-k", type=int, default=10, metavar="K",
-                   help="number of eigenvalues (default 10)")
-    p.add_argument("--operator", choices=("intrinsic", "extrinsic"), default="intrinsic",
-                   help="Dirac operator (default intrinsic)")
-    p.add_argument("--csv", metavar="FILE", help="write 'index,eigenvalue' rows to FILE")
-    p.add_argument("--phi-csv", metavar="FILE",
-                   help="write one row per face: face, centroid x, y, z and |phi_i| of "
-                        "each eigenfunction")
+    command("info", _cmd_info, "vertex and face counts, topology, Willmore energy, validation",
+            "Print the counts, face kinds, boundary loops, components, Euler characteristic, "
+            "genus, total area, the Willmore energy (Eq. 11) and the share of it carried by "
+            "the top 1% of faces (a warning when it is half or more), and whether the mesh "
+            "passes dirac.Mesh's validation (exit status 1 and the reason if it does not).")
+    p = command("spectrum", _cmd_spectrum,
+                "eigenvalues of the intrinsic or extrinsic Dirac operator",
+                "Print the K eigenvalues of smallest magnitude (units 1/length, each listed "
+                "once per quaternionic multiplicity) of the intrinsic (Eq. 19) or extrinsic "
+                "(Eq. 13) Dirac operator; optionally write them, the per-face magnitudes "
+                "|phi| of the eigenfunctions, or a picture.", (common, solver, operator))
+    p.add_argument("-k", type=int, default=10, help="number of eigenvalues (default 10)")
+    p.add_argument("--csv", metavar="FILE", help="write 'index,eigenvalue' rows to FILE "
+                                                 "('-': to stdout, instead of the table)")
+    p.add_argument("--phi-csv", metavar="FILE", help="write one row per face: face, centroid "
+                   "x, y, z and |phi_i| of each eigenfunction ('-': to stdout)")
     p.add_argument("--plot", metavar="FILE.png",
-                   help="draw the spectrum and |phi| of the first eigenfunctions")
-    p.set_defaults(run=_cmd_spectrum)
-
-    p = command("immersion", "k-th Dirac immersion (Sec. 5.3) of a genus-0 mesh or disk",
-                "Spin-transform the mesh by the eigenfunction of the k-th smallest "
-                "positive eigenvalue of the intrinsic Dirac operator (Figs. 8, 9, 11). "
-                "The mesh must be simply connected (one closed genus-0 component or "
-                "one disk).", parents=(common, solver))
-    p.add_argument("mesh", metavar="MESH", help="mesh file or registry name")
-    p.add_argument("-k", type=int, default=1, metavar="K",
-                   help="which positive eigenvalue (default 1)")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.obj",
-                   help="where to write the immersed mesh")
-    p.add_argument("--png", metavar="FILE.png", help="draw input and result side by side")
-    p.set_defaults(run=_cmd_immersion)
-
-    p = command("fair", "fast fairing by repeated Dirac immersions (Fig. 15)",
+                   help="draw the spectrum and |phi| of the eigenfunctions nearest zero")
+    p = command("immersion", _cmd_immersion,
+                "k-th Dirac immersion (Sec. 5.3) of a genus-0 mesh or disk",
+                "Spin-transform the mesh by the eigenfunction of the k-th smallest positive "
+                "eigenvalue of the intrinsic Dirac operator (Figs. 8, 9, 11). The mesh must "
+                "be simply connected (one closed genus-0 component or one disk).",
+                (common, solver, writer))
+    p.add_argument("-k", type=int, default=1, help="which positive eigenvalue (default 1)")
+    p = command("fair", _cmd_fair, "fast fairing by repeated Dirac immersions (Fig. 15)",
                 "Replace the mesh N times by its first Dirac immersion, rebuilding the "
-                "operator each time (Sec. 5.3, Fig. 15); the Willmore energy, printed "
-                "per iteration, falls towards 4 pi. The mesh must be simply connected.",
-                parents=(common, solver))
-    p.add_argument("mesh", metavar="MESH", help="mesh file or registry name")
+                "operator each time (Sec. 5.3, Fig. 15); the Willmore energy, printed per "
+                "iteration, falls towards 4 pi. The mesh must be simply connected.",
+                (common, solver, writer))
     p.add_argument("-n", "--iterations", type=int, required=True, metavar="N",
                    help="number of iterations")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.obj",
-                   help="where to write the last iterate")
-    p.add_argument("--png", metavar="FILE.png", help="draw input and result side by side")
-    p.set_defaults(run=_cmd_fair)
-
-    p = command("transfer", "give SOURCE the mean curvature of TARGET (Fig. 7)",
-                "Spin-transform SOURCE so that its mean curvature half-density becomes "
-                "that of TARGET (Sec. 5.2, Fig. 7), e.g. spot_sphere -> spot. Both meshes "
-                "must have the same faces. Prints the distance to TARGET after "
-                "similarity alignment.", parents=(common, solver))
-    p.add_argument("source", metavar="SOURCE", help="mesh file or registry name")
-    p.add_argument("target", metavar="TARGET", help="mesh with the same faces")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.obj",
-                   help="where to write the transformed source")
+    p = command("transfer", _cmd_transfer, "give SOURCE the mean curvature of TARGET (Fig. 7)",
+                "Spin-transform SOURCE so that its mean curvature half-density becomes that "
+                "of TARGET (Sec. 5.2, Fig. 7), e.g. spot_sphere -> spot; both must have the "
+                "same faces. Prints the RMS distance to TARGET after similarity alignment, "
+                "relative to TARGET's bounding-box diagonal.", (common, solver, writer),
+                meshes=("source", "target"))
     p.add_argument("--operator", choices=("intrinsic", "extrinsic"), default="intrinsic",
-                   help="intrinsic: rho = h(target) sqrt(A); extrinsic (Crane et al. "
-                        "2011): rho = (h(target) - h(source)) sqrt(A). Default intrinsic")
-    p.add_argument("--iterations", type=int, default=0, metavar="N",
-                   help="transfer in N partial steps, rebuilding the operator (default: "
-                        "one step)")
-    p.set_defaults(run=_cmd_transfer)
-
-    p = command("paint", "spin transformation with prescribed curvature (Figs. 7, 10)",
-                "Solve D phi = rho phi (Eq. 27) and spin-transform the mesh by phi.\n\n"
-                "RHO is a file or an expression. A file (.npy, or text with one number "
-                "per face) holds rho itself, integrated per face (units of length). An "
-                "expression in x, y, z (the face centroids), such as 'y', 'x*y*z' or "
-                "'exp(-(x**2+y**2)/0.1)', gives a mean curvature (units 1/length) that "
-                "is integrated over each face, rho_i = f(c_i) A_i. With the intrinsic "
-                "operator it is the new mean curvature ('1' keeps the unit sphere), "
-                "with the extrinsic one its change ('0' is the identity). Expressions "
-                "are parsed, never executed: numbers, x, y, z, pi, e, + - * / ** %, "
-                "and " + ", ".join(sorted(FUNCTIONS)) + ".",
-                parents=(common, solver))
-    p.add_argument("mesh", metavar="MESH", help="mesh file or registry name")
+                   help="intrinsic: rho = h(target) sqrt(A); extrinsic (Crane et al. 2011): "
+                        "rho = (h(target) - h(source)) sqrt(A). Default intrinsic")
+    p.add_argument("--iterations", type=int, default=0, metavar="N", help="transfer in N "
+                   "partial steps, rebuilding the operator (default: one step)")
+    p = command("paint", _cmd_paint, "spin transformation with prescribed curvature (Figs. 7, "
+                "10)", _RHO.format(functions=", ".join(sorted(FUNCTIONS))),
+                (common, solver, writer, operator))
     p.add_argument("--rho", required=True, metavar="FILE_OR_EXPRESSION",
                    help="prescribed curvature, see above")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.obj",
-                   help="where to write the painted mesh")
-    p.add_argument("--operator", choices=("intrinsic", "extrinsic"), default="intrinsic",
-                   help="Dirac operator (default intrinsic)")
-    p.add_argument("--png", metavar="FILE.png", help="draw input and result side by side")
-    p.set_defaults(run=_cmd_paint)
-
-    p = command("figures", "regenerate the paper's figures from the notebooks",
-                "Execute the figure notebooks (notebooks/*.ipynb of the source checkout) "
-                "and write their PNG and JSON files and figures/README.md: the engine "
-                "behind 'make figures' (python -m dirac.repro). Needs the notebook "
-                "extras.", parents=())
+    p = command("figures", _cmd_figures, "regenerate the paper's figures from the notebooks",
+                "Execute the figure notebooks (notebooks/*.ipynb of the source checkout) and "
+                "write their PNG and JSON files and figures/README.md: the engine behind "
+                "'make figures' (python -m dirac.repro). A fast run without DIRAC_FIGURES_DIR "
+                "writes into a new temporary directory and says where. Needs the notebook "
+                "extras.", parents=(), meshes=())
     p.add_argument("--fast", action="store_true",
                    help="the small setting of 'make test' (DIRAC_FAST=1)")
     p.add_argument("--only", nargs="+", default=(), metavar="KEY",
                    help="figure keys or notebook stems, e.g. fig07")
-    p.set_defaults(run=_cmd_figures)
     return parser
 
 
 def _one_line(err):
-    text = " ".join(str(err).split()) or type(err).__name__
-    return text
+    return " ".join(str(err).split()) or type(err).__name__
 
 
 @contextlib.contextmanager
@@ -488,21 +495,8 @@ def _warnings_as_lines():
 
 
 def main(argv=None):
-    """Run the command line.
-
-    Parameters
-    ----------
-    argv : list of str, optional
-        Arguments without the program name (default ``sys.argv[1:]``).
-
-    Returns
-    -------
-    int
-        Exit status: 0 on success, 2 on bad input (after a one-line message
-        on stderr), 1 if ``dirac info`` finds an invalid mesh or a figure
-        notebook fails.
-    """
-
+    """Run the command line on ``argv`` (default ``sys.argv[1:]``); returns the
+    exit status (see the module notes)."""
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:

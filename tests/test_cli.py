@@ -16,7 +16,7 @@ import dirac
 from dirac import shapes
 from dirac.cli import face_rho, main
 from dirac.expressions import evaluate_expression
-from dirac.io import read_validated, save_mesh
+from dirac.io import save_mesh
 
 COMMANDS = ["info", "spectrum", "immersion", "fair", "transfer", "paint", "figures"]
 
@@ -278,13 +278,200 @@ def test_face_rho_integrates_the_expression():
     assert np.allclose(face_rho(m, "y"), m.face_centroids[:, 1] * m.face_areas)
 
 
-def test_polygon_obj_round_trip(tmp_path):
-    quads = shapes.uv_sphere(6, 12, quads=True)
-    path = tmp_path / "quads.obj"
-    save_mesh(quads, path)
-    back = read_validated(path)
-    assert not back.is_triangle_mesh
-    assert np.allclose(back.vertices, quads.vertices)
-    assert all(np.array_equal(a, b) for a, b in zip(back.faces, quads.faces))
-    with pytest.raises(ValueError, match=".obj"):
-        save_mesh(quads, tmp_path / "quads.off")
+# ----------------------------------------------------------------------
+# one reader for every command (issue 15)
+CUBE_OBJ = ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 0 0 1\nv 1 0 1\nv 0 1 1\nv 1 1 1\n"
+            "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n")
+
+
+def eigenvalues(out):
+    return [float(line.split()[1]) for line in out.splitlines() if not line.startswith("#")]
+
+
+def test_the_cube_has_one_spectrum_whichever_format(capsys, tmp_path):
+    """Before: the CLI kept the OBJ's quads but triangulated the OFF."""
+    obj = tmp_path / "cube.obj"
+    obj.write_text(CUBE_OBJ)
+    off = tmp_path / "cube.off"
+    save_mesh(dirac.load_mesh(obj), off)
+    values = []
+    for path in (obj, off):
+        code, out, _ = run(capsys, "spectrum", path, "-k", 3)
+        assert code == 0 and "6 faces" in out
+        values.append(eigenvalues(out))
+    assert values[0] == values[1]
+    code, out, _ = run(capsys, "spectrum", off, "-k", 3, "--triangulate")
+    assert code == 0 and "12 faces" in out
+
+
+def test_info_of_an_stl_soup_is_the_mesh(capsys, tmp_path):
+    """Before: 'dirac info spot.stl' said 5856 components, W = 0, valid yes."""
+    path = tmp_path / "spot.stl"
+    save_mesh(dirac.load_mesh("spot"), path)
+    code, out, _ = run(capsys, "info", path)
+    assert code == 0 and "vertices         2930" in out and "components       1" in out
+    assert "Willmore energy  151.56" in out
+
+
+def test_info_tells_when_a_few_faces_carry_w(capsys, tmp_path):
+    """Before: the pillow's W = 3e33 was printed without comment."""
+    code, out, err = run(capsys, "info", "spot")
+    assert code == 0 and "top 1% of faces  15.3% of W   (59 faces)" in out and not err
+    pillow = tmp_path / "pillow.obj"
+    pillow.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 3 2\n")
+    code, out, err = run(capsys, "info", pillow)
+    assert code == 0 and "top 1% of faces  50.0% of W" in out
+    assert err.count("\n") == 1 and "warning: the top 1% of faces (1) carry 50.0%" in err
+
+
+def test_info_names_a_non_manifold_vertex(capsys, tmp_path):
+    path = tmp_path / "bowtie.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv -1 0 0\nv 0 -1 0\nf 1 2 3\nf 1 4 5\n")
+    code, out, _ = run(capsys, "info", path)
+    assert code == 1 and "valid            no: non-manifold vertices" in out and "0 (2 fans)" in out
+    code, out, _ = run(capsys, "info", path, "--repair")
+    assert code == 0 and "components       2" in out
+
+
+def test_an_inward_file_is_read_outward_with_a_warning(capsys, tmp_path, ico_file):
+    m = dirac.load_mesh(ico_file)
+    path = tmp_path / "inward.obj"
+    path.write_text("".join(f"v {x!r} {y!r} {z!r}\n" for x, y, z in m.vertices.tolist())
+                    + "".join(f"f {c + 1} {b + 1} {a + 1}\n" for a, b, c in m.faces.tolist()))
+    code, out, err = run(capsys, "spectrum", path, "-k", 2, "--averaging", "covariant")
+    assert code == 0 and "faces have been reversed" in err
+    code, ref, _ = run(capsys, "spectrum", ico_file, "-k", 2, "--averaging", "covariant")
+    assert eigenvalues(out) == eigenvalues(ref)
+
+
+@pytest.mark.parametrize("text, words", [
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n", ["line 4", "OBJ indices start at 1"]),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", ["no interior edges (1 face)"]),
+])
+def test_bad_files_and_meshes_give_one_line(capsys, tmp_path, text, words):
+    path = tmp_path / "m.obj"
+    path.write_text(text)
+    for argv in (["spectrum", path, "-k", 1], ["immersion", path, "-o", tmp_path / "x.obj"],
+                 ["fair", path, "-n", 1, "-o", tmp_path / "x.obj"],
+                 ["paint", path, "--rho", "0", "-o", tmp_path / "x.obj"],
+                 ["transfer", path, path, "-o", tmp_path / "x.obj"]):
+        code, _, err = run(capsys, *argv)
+        assert_bad_input(code, err, *words)
+    assert not (tmp_path / "x.obj").exists()
+
+
+# ----------------------------------------------------------------------
+# outputs: nothing lost
+def test_spectrum_csv_to_stdout_and_what_it_wrote(capsys, tmp_path):
+    """Before: --csv - made a file named '-', and nothing said what was written."""
+    code, out, err = run(capsys, "spectrum", "spot", "-k", 3, "--csv", "-")
+    lines = out.splitlines()
+    assert code == 0 and lines[0] == "index,eigenvalue" and len(lines) == 4 and not err
+    assert not (tmp_path / "-").exists() and not os.path.exists("-")
+    phi = tmp_path / "phi.csv"
+    code, out, err = run(capsys, "spectrum", "spot", "-k", 3, "--phi-csv", phi, "--csv", "-")
+    assert code == 0 and out.startswith("index,eigenvalue") and err == f"# wrote {phi}\n"
+    code, out, _ = run(capsys, "spectrum", "spot", "-k", 3, "--phi-csv", phi)
+    assert out.splitlines()[-1] == f"# wrote {phi}"
+    code, _, err = run(capsys, "spectrum", "spot", "--csv", "-", "--phi-csv", "-")
+    assert_bad_input(code, err, "only one of --csv and --phi-csv")
+
+
+def test_plot_shows_the_eigenfunctions_nearest_zero():
+    """Before: the panels showed the first five of the sorted values, the most
+    negative ones."""
+    import matplotlib.pyplot as plt
+
+    from dirac.cli import _spectrum_figure
+    mesh = shapes.icosphere(1)
+    values = np.array([-3.0, -2.5, -2.0, -0.1, 0.2, 0.3, 1.0, 4.0])
+    s = dirac.Spectrum(values=values, phi=np.ones((8, mesh.n_faces, 4)), vertex_phi=None,
+                       operator="intrinsic", method="face", averaging=None)
+    fig = _spectrum_figure(mesh, s, np.ones((8, mesh.n_faces)))
+    titles = [ax.get_title() for ax in fig.axes[1:6]]
+    plt.close(fig)
+    assert [t.split("= ")[-1] for t in titles] == ["-0.1", "0.2", "0.3", "1", "-2"]
+
+
+def test_outputs_are_checked_before_computing(capsys, tmp_path, monkeypatch, ico_file):
+    """Before: 'fair -n 5 -o nodir/x.obj' failed only after the computation, a
+    read-only directory or an -o naming a directory gave a traceback."""
+    import dirac.cli
+    monkeypatch.setattr(dirac.cli, "fair", lambda *a, **k: pytest.fail("computed"))
+    monkeypatch.setattr(dirac.cli, "spectrum", lambda *a, **k: pytest.fail("computed"))
+    for argv, words in [
+            (["fair", ico_file, "-n", 5, "-o", tmp_path / "nodir" / "x.obj"], ["no directory"]),
+            (["fair", ico_file, "-n", 5, "-o", tmp_path], ["is a directory"]),
+            (["fair", ico_file, "-n", 5, "-o", "/sys/x.obj"], ["cannot write /sys/x.obj"]),
+            (["fair", ico_file, "-n", 5, "-o", tmp_path / "x.obj", "--png", tmp_path / "x.jpg"],
+             [".png"]),
+            (["spectrum", ico_file, "--plot", tmp_path / "no" / "s.png"], ["no directory"]),
+            (["spectrum", ico_file, "--csv", tmp_path / "no" / "s.csv"], ["no directory"])]:
+        code, _, err = run(capsys, *argv)
+        assert_bad_input(code, err, *words)
+
+
+def test_output_equal_to_the_input_needs_force(capsys, tmp_path, ico_file):
+    """Before: -o equal to the input overwrote it silently."""
+    path = tmp_path / "ico.obj"
+    path.write_bytes(ico_file.read_bytes())
+    code, _, err = run(capsys, "paint", path, "--rho", "1", "-o", tmp_path / "." / "ico.obj")
+    assert_bad_input(code, err, "refusing to overwrite the input file", "--force")
+    assert path.read_bytes() == ico_file.read_bytes()
+    code, _, _ = run(capsys, "paint", path, "--rho", "1", "-o", path, "--force")
+    assert code == 0 and path.read_bytes() != ico_file.read_bytes()
+
+
+def test_an_interrupted_run_leaves_the_old_file(capsys, tmp_path, monkeypatch):
+    """Before: Ctrl-C while --phi-csv was written left 44 of 6599 lines."""
+    phi = tmp_path / "phi.csv"
+    phi.write_text("the old table\n")
+    savetxt = np.savetxt
+
+    def interrupted(file, rows, **kwargs):
+        savetxt(file, rows[:44], **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(np, "savetxt", interrupted)
+    code, _, err = run(capsys, "spectrum", "spot", "-k", 2, "--phi-csv", phi)
+    assert code == 130 and "interrupted" in err
+    assert phi.read_text() == "the old table\n" and os.listdir(tmp_path) == ["phi.csv"]
+
+
+def test_transfer_says_what_its_distance_is_relative_to(capsys, tmp_path):
+    code, out, _ = run(capsys, "transfer", "spot_sphere", "spot", "-o", tmp_path / "t.obj")
+    assert code == 0 and "relative to the target's bounding-box diagonal" in out
+
+
+def test_a_degenerate_result_is_not_written(capsys, tmp_path):
+    """Before: 'dirac immersion woody' exited 0 with a crumpled surface (126
+    folded edges, mean quasi-conformal error 1.6e4)."""
+    out_file = tmp_path / "woody_immersion.obj"
+    code, _, err = run(capsys, "immersion", "woody", "-o", out_file)
+    assert_bad_input(code, err, "the result is degenerate", "folded by more than 3 rad",
+                     "quasi-conformal error", "nothing was written", "--method vertex")
+    assert not out_file.exists()
+    code, out, _ = run(capsys, "immersion", "woody", "-o", out_file, "--method", "vertex")
+    assert code == 0 and out_file.is_file()
+
+
+def test_info_warns_about_a_split_edge_sliver(capsys, tmp_path):
+    """Before: an icosphere(3) with one edge split at 1e-6 of its length said
+    'Willmore energy 1831.84' (Eq. 11 is faithful) and nothing else."""
+    m = shapes.icosphere(3)
+    V, F = np.array(m.vertices), np.array(m.faces)
+    (a, b), (i, j) = m.dual_edge_vertices[0], m.dual_faces[0]
+    V = np.vstack([V, V[a] + 1e-6 * (V[b] - V[a])])
+    n = len(V) - 1
+
+    def split(face):                   # the face rotated to start at a, cut at the new vertex
+        k = list(face).index(a)
+        f = np.roll(face, -k)
+        return [[a, n, f[2]], [n, b, f[2]]] if f[1] == b else [[a, f[1], n], [n, f[1], b]]
+
+    path = tmp_path / "sliver.obj"
+    save_mesh(dirac.Mesh(V, np.vstack([np.delete(F, [i, j], axis=0), split(F[i]),
+                                      split(F[j])])), path)
+    code, out, err = run(capsys, "info", path)
+    assert code == 0 and "Willmore energy  1831.84" in out
+    assert "warning: the top 1% of faces (13) carry" in err

@@ -1,8 +1,11 @@
 """The mesh registry, its lookup order, hash checks and the loader."""
 
 import hashlib
+import os
 import re
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -139,7 +142,8 @@ def test_missing_path_is_named(tmp_path):
 
 
 @pytest.mark.parametrize("file, text", [("empty.obj", ""), ("words.obj", "not a mesh\n"),
-                                        ("bad.off", "hello\n"), ("shape.xyz", "1 2 3\n")])
+                                        ("bad.off", "hello\n"), ("shape.xyz", "1 2 3\n"),
+                                        ("bad.ply", "ply\n"), ("bad.stl", "facet\n")])
 def test_unreadable_file_raises_value_error(tmp_path, file, text):
     path = tmp_path / file
     path.write_text(text)
@@ -161,7 +165,51 @@ def test_non_manifold_camel_is_rejected():
 
 
 def test_cli_fetch_prints_one_line_per_mesh(capsys):
-    data.main(["fetch", "spot", "woody"])
+    assert data.main(["fetch", "spot", "woody"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert [line.split()[0] for line in lines] == ["spot", "woody"]
     assert all(Path(line.split()[1]).is_file() for line in lines)
+
+
+def test_cli_fetch_of_an_unknown_name_is_one_line(capsys):
+    """Before: a traceback."""
+    assert data.main(["fetch", "nope"]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in captured.err
+    assert lines[0].startswith("python -m dirac.data fetch: error: unknown mesh 'nope'")
+
+
+def test_cli_fetch_without_network_is_one_line(isolated, monkeypatch, capsys):
+    """Before: a traceback of urllib3, requests and pooch."""
+    def offline(*args, **kwargs):
+        raise requests.exceptions.ConnectionError("Name or service not known")
+
+    monkeypatch.setattr(pooch, "retrieve", offline)
+    assert data.main(["fetch", "teddy"]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in captured.err
+    assert "could not download teddy.obj" in lines[0] and "set DIRAC_DATA_DIR" in lines[0]
+
+
+def test_python_m_dirac_data_exit_status(tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(Path(dirac.__file__).parents[1]),
+               DIRAC_DATA_DIR=str(tmp_path / "missing"))
+    proc = subprocess.run([sys.executable, "-m", "dirac.data", "fetch", "spot"],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.count("\n") == 1 and "DIRAC_DATA_DIR" in proc.stderr
+
+
+def test_a_data_dir_that_does_not_exist_is_an_error(monkeypatch, tmp_path, spot_file):
+    """Before: a mistyped DIRAC_DATA_DIR was skipped silently (and the mesh
+    downloaded or taken from the cache)."""
+    monkeypatch.setenv("DIRAC_DATA_DIR", str(tmp_path / "mehses"))
+    with pytest.raises(NotADirectoryError, match=r"DIRAC_DATA_DIR is .*mehses, which is not a "
+                                                 r"directory"):
+        data.fetch("spot")
+    (tmp_path / "file").write_text("")
+    monkeypatch.setenv("DIRAC_DATA_DIR", str(tmp_path / "file"))
+    with pytest.raises(NotADirectoryError):
+        dirac.load_mesh("spot")

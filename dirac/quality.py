@@ -1,0 +1,167 @@
+"""Is a surface usable? The share of the Willmore energy in a few faces, and a
+check of the result of a deformation.
+
+:func:`willmore_share` says how much of the Willmore energy (Eq. 11) the
+faces with the most of it carry: on a good mesh W is spread (spot: 15 % in
+the top 1 % of faces), while a few near-folded or degenerate faces can carry
+nearly all of it (the registered lion: 100 %, W = 1.2e34; a pillow of two
+triangles: W = 3e33), and W then says little about the shape.
+
+Spin transformations (Dirac immersions, fairing, curvature painting and
+transfer) can return a surface that exists but is crumpled: on the
+registered disk ``woody`` the face problem's first Dirac immersion has 126
+edges folded flat and a mean quasi-conformal error of 1.6e4, although every
+face has a positive area. :func:`check_surface` measures such a result
+against its input (same faces); :class:`SurfaceCheck` holds the numbers and
+says whether the result is degenerate and why, and
+:meth:`SurfaceCheck.warn` issues a :class:`DegenerateSurfaceWarning`, which
+a user can turn into an error::
+
+    warnings.simplefilter("error", dirac.quality.DegenerateSurfaceWarning)
+
+A result is degenerate when
+
+* more than 1 % of its interior edges are folded (|bending angle| > 3 rad,
+  within 8 degrees of folding flat) that are not folded in the input, or
+* its mean quasi-conformal error (:func:`dirac.metrics.mean_quasi_conformal_error`)
+  exceeds 10: Dirac immersions are conformal (the paper's values tend to 1,
+  Fig. 13).
+
+Measured on the first two Dirac immersions of the registry meshes: spot,
+bunny, teddy, homer, cat, lion and woody with the vertex problem have at
+most 2 newly folded edges (0.1 %) and mean errors from 1.14 to 5.2; woody
+with the face problem has 99-126 (5-7 %) and 5.3e3-1.6e4. The smallest
+face area and the closing residual of the position solve are reported too
+but decide nothing: the good results above reach areas of 3e-11 of the mean
+and residuals of 0.29.
+"""
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from .checks import check_mesh, check_number, check_same_faces
+from .curvature import mean_curvature_half_density
+from .metrics import mean_quasi_conformal_error
+
+__all__ = ["willmore_share", "SurfaceCheck", "DegenerateSurfaceWarning", "check_surface"]
+
+FOLD_ANGLE = 3.0            # radians
+MAX_FOLDED_SHARE = 0.01
+MAX_QUASI_CONFORMAL = 10.0
+
+
+def willmore_share(mesh, fraction=0.01):
+    """The share of the Willmore energy carried by the faces with the most of it.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    fraction : float, in (0, 1]
+        Which share of the faces: the ``ceil(fraction * m)`` (at least one)
+        with the largest ``h_i^2`` (Eq. 11's terms).
+
+    Returns
+    -------
+    share : float
+        Their part of W, in [0, 1] (0 when W = 0).
+    count : int
+        How many faces that is.
+    """
+    check_mesh(mesh)
+    fraction = check_number("fraction", fraction, 0, 1, closed=(False, True))
+    w = np.sort(mean_curvature_half_density(mesh) ** 2)[::-1]
+    count = max(1, int(np.ceil(fraction * w.size)))
+    total = w.sum()
+    return (float(w[:count].sum() / total) if total > 0 else 0.0), count
+
+
+class DegenerateSurfaceWarning(UserWarning):
+    """A computed surface is crumpled (see :func:`check_surface`)."""
+
+
+@dataclass(frozen=True)
+class SurfaceCheck:
+    """The measures of :func:`check_surface`.
+
+    Attributes
+    ----------
+    folded_edges : int
+        Interior edges of the result with |bending angle| > 3 rad that are
+        not folded in the input.
+    interior_edges : int
+    quasi_conformal_error : float
+        Area-weighted mean over the faces, >= 1 (1 is conformal).
+    min_area_ratio : float
+        Smallest face area of the result over its mean face area.
+    residual : float or None
+        The closing residual of the position solve, when given.
+    """
+
+    folded_edges: int
+    interior_edges: int
+    quasi_conformal_error: float
+    min_area_ratio: float
+    residual: float | None = None
+
+    @property
+    def reasons(self):
+        """tuple of str: why the result is degenerate (empty if it is not)."""
+        out = []
+        if self.folded_edges > MAX_FOLDED_SHARE * self.interior_edges:
+            out.append(f"{self.folded_edges} of its {self.interior_edges} interior edges "
+                       f"are folded by more than {FOLD_ANGLE:g} rad (more than "
+                       f"{MAX_FOLDED_SHARE:.0%})")
+        if self.quasi_conformal_error > MAX_QUASI_CONFORMAL:
+            out.append(f"its mean quasi-conformal error is {self.quasi_conformal_error:.4g} "
+                       f"(above {MAX_QUASI_CONFORMAL:g}; 1 is conformal)")
+        return tuple(out)
+
+    @property
+    def degenerate(self):
+        return bool(self.reasons)
+
+    def summary(self):
+        """One line: the measures, and the reasons if degenerate."""
+        text = (f"{self.folded_edges} newly folded edges, mean quasi-conformal error "
+                f"{self.quasi_conformal_error:.4g}, smallest face area "
+                f"{self.min_area_ratio:.2g} of the mean"
+                + ("" if self.residual is None else f", closing residual {self.residual:.3g}"))
+        return text if not self.degenerate else (
+            "the result is degenerate: " + "; ".join(self.reasons) + f" ({text})")
+
+    def warn(self, stacklevel=2):
+        """Issue a :class:`DegenerateSurfaceWarning` if the result is degenerate."""
+        if self.degenerate:
+            warnings.warn(self.summary(), DegenerateSurfaceWarning, stacklevel=stacklevel + 1)
+        return self
+
+
+def check_surface(mesh, result, residual=None):
+    """Measure a deformed surface against its input.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The input.
+    result : Mesh
+        The deformed surface, with the same faces (e.g. the output of
+        :func:`dirac.dirac_immersion`).
+    residual : float, optional
+        The closing residual of the position solve
+        (``spin_transform(..., return_residual=True)``), reported only.
+
+    Returns
+    -------
+    SurfaceCheck
+    """
+    check_same_faces(mesh, result, ("mesh", "result"))
+    folded = ((np.abs(result.bending_angles) > FOLD_ANGLE)
+              & (np.abs(mesh.bending_angles) <= FOLD_ANGLE))
+    areas = result.face_areas
+    return SurfaceCheck(folded_edges=int(folded.sum()),
+                        interior_edges=int(folded.size),
+                        quasi_conformal_error=mean_quasi_conformal_error(mesh, result),
+                        min_area_ratio=float(areas.min() / areas.mean()),
+                        residual=None if residual is None else float(residual))
