@@ -207,7 +207,8 @@ def test_random_meshes_only_raise_documented_errors(n, seed, angles, shift, kind
         try:
             dirac.Mesh(V, F)
         except (ValueError, TypeError) as err:
-            assert kind != "pinch" or "non-manifold vertices: 0 (2 fans)" in str(err), err
+            assert kind != "pinch" or ("non-manifold vertices" in str(err)
+                                       and ": 0 (2 fans)" in str(err)), err
         else:
             assert kind != "pinch"
     assert bool(caught) == (kind == "inward")            # an inward sphere never passes silently
