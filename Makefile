@@ -1,6 +1,7 @@
 # From a fresh clone, with python3 >= 3.10 and make:
 #   make figures   regenerate every figure at the paper's resolution (figures/)
-#   make test      unit tests, then every notebook in its fast setting
+#   make test      lint, unit tests, then every notebook in its fast setting
+#   make docs      the documentation site, into site/ (make test-docs checks it)
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -19,23 +20,29 @@ export OMP_NUM_THREADS ?= 1
 export OPENBLAS_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: venv data test figures benchmark clean
+.PHONY: venv data lint test figures benchmark clean
 
 venv: $(STAMP)
 
-$(STAMP): pyproject.toml
+# On Python 3.11 (the version of environment.yml) the versions that made the
+# committed figures are installed (constraints.txt); elsewhere the newest allowed.
+$(STAMP): pyproject.toml constraints.txt
 	@$(PYTHON) -c 'import sys; sys.exit(sys.version_info < (3, 10))' || \
 		{ echo "dirac needs Python >= 3.10; set PYTHON=/path/to/python3.x"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/pip install -e '.[test,notebooks]'
+	$(BIN)/pip install $$($(BIN)/python -c 'import sys; print("-c constraints.txt" if sys.version_info[:2] == (3, 11) else "")') -e '.[test,notebooks]'
 	touch $@
 
 data: venv
 	$(BIN)/python -m dirac.data fetch
 
+# ruff: lint and import order of the package, the tests and the notebooks
+lint: venv
+	$(BIN)/ruff check .
+
 # Notebooks run in their fast setting and write their figures to a scratch
 # directory, so that the committed full-resolution figures stay as they are.
-test: venv data
+test: venv data lint
 	$(BIN)/python -m pytest
 	tmp=$$(mktemp -d) && trap 'rm -rf "$$tmp"' EXIT && \
 		DIRAC_FAST=1 DIRAC_FIGURES_DIR="$$tmp" \
@@ -47,6 +54,23 @@ figures: venv data
 benchmark: venv data
 	$(BIN)/python -m benchmarks.spectrum
 
+# The site: built from the repository's files (nothing executed, nothing
+# fetched), warnings are errors.
+.PHONY: docs test-docs
+DOCS_STAMP := $(VENV)/docs.stamp
+
+$(DOCS_STAMP): $(STAMP)
+	$(BIN)/pip install -e '.[docs]'
+	touch $@
+
+docs: $(DOCS_STAMP)
+	$(BIN)/python -m sphinx -W --keep-going -q -b html -d build/doctrees docs site
+	@echo "site/index.html"
+
+# Builds the site afresh in a scratch directory and checks it.
+test-docs: $(DOCS_STAMP)
+	$(BIN)/python -m pytest tests/test_docs.py tests/test_project.py
+
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis
+	rm -rf $(VENV) build *.egg-info .pytest_cache .hypothesis site docs/api docs/figures docs/data.md
 	find . -name __pycache__ -prune -exec rm -rf {} +

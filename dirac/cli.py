@@ -23,17 +23,26 @@ from tqdm.auto import tqdm
 
 from . import __version__, plot
 from . import quaternion as Q
-from .curvature import willmore_energy
+from .curvature import integrate_density, willmore_energy
 from .data import registry
 from .eigensolver import ConvergenceError
 from .expressions import FUNCTIONS, evaluate_expression
 from .immersion import dirac_immersion, fair
-from .io import (MESH_SUFFIXES, atomic_path, atomic_write, check_output_path, load_mesh,
-                 mesh_file, read_mesh, save_mesh)
-from .metrics import align
+from .io import (
+    MESH_SUFFIXES,
+    atomic_path,
+    atomic_write,
+    check_output_path,
+    load_mesh,
+    mesh_file,
+    read_mesh,
+    save_mesh,
+)
+from .metrics import align, mesh_quality
 from .painting import paint_curvature, transfer_curvature, transfer_curvature_iterative
-from .quality import check_surface, willmore_share
+from .quality import check_surface
 from .spectra import spectrum
+from .spin import SpinTransformation
 
 __all__ = ["main", "face_rho"]
 
@@ -74,7 +83,7 @@ def face_rho(mesh, spec):
     if path.suffix in (".npy", ".txt", ".csv") and not path.exists():
         raise FileNotFoundError(f"no rho file at {path}")
     c = mesh.face_centroids
-    return evaluate_expression(spec, c[:, 0], c[:, 1], c[:, 2]) * mesh.face_areas
+    return integrate_density(mesh, evaluate_expression(spec, c[:, 0], c[:, 1], c[:, 2]))
 
 
 # ----------------------------------------------------------------------
@@ -131,10 +140,12 @@ def _save_png(fig, path):
     plt.close(fig)
 
 
-def _write_surface(args, mesh, out):
-    """Check the result against its input (exit 2 with the reasons if it is
-    degenerate), then write it and the picture."""
-    check = check_surface(mesh, out)
+def _write_surface(args, mesh, result):
+    """Check the result (a Mesh, or a SpinTransformation with its closing
+    residual) against its input, exit 2 with the reasons if it is degenerate;
+    then write it and the picture."""
+    out = result.mesh if isinstance(result, SpinTransformation) else result
+    check = check_surface(mesh, result)
     if check.degenerate:
         hint = ("on a mesh with boundary the face problem's eigenfunctions are not smooth: "
                 "try --method vertex" if not mesh.is_closed else
@@ -146,6 +157,7 @@ def _write_surface(args, mesh, out):
                   for name, m in (("input", mesh), (args.command, out))]
         _save_png(plot.render_row([mesh, out], titles=titles,
                                   cull=mesh.is_closed and out.is_closed), args.png)
+    return out
 
 
 def _deform(args, names, stage, compute):
@@ -156,9 +168,9 @@ def _deform(args, names, stage, compute):
         step(0)
         meshes = [_load(f, args) for f in files]
         step(1)
-        out = compute(*meshes)
+        result = compute(*meshes)
         step(2)
-        _write_surface(args, meshes[0], out)
+        out = _write_surface(args, meshes[0], result)
     return meshes, out
 
 
@@ -186,19 +198,21 @@ def _cmd_info(args):
     if mesh is None:
         print(f"valid            no: {reason}")
         return 1
-    share, top = willmore_share(mesh)
-    net = mesh.net_violation
+    quality = mesh_quality(mesh)
+    share, net = quality["top1pct_willmore_share"], mesh.net_violation
     rows = [("boundary loops", mesh.n_boundary_loops), ("components", mesh.n_components),
             ("Euler char.", mesh.euler_characteristic), ("genus", mesh.genus),
             ("total area", f"{mesh.total_area:.6g}"),
-            ("Willmore energy", f"{willmore_energy(mesh):.6g}   (Eq. 11; 4 pi = 12.5664)"),
-            ("top 1% of faces", f"{share:.1%} of W   ({top} faces)"),
+            ("Willmore energy", f"{quality['willmore']:.6g}   (Eq. 11; 4 pi = 12.5664)"),
+            ("top 1% of faces", f"{share:.1%} of W"),
+            ("angles", f"smallest corner {quality['min_angle_deg']:.3g} deg, largest "
+                       f"bending {quality['max_bending_deg']:.4g} deg"),
             ("net violation", f"{net:.3g}" + ("   (planar faces)" if net < 1e-12 else "")),
             ("valid", "yes" + ("" if mesh.is_simply_connected else
                                "   (not simply connected: no Dirac immersion or fairing)"))]
     print("\n".join(f"{name:<16} {value}" for name, value in rows))
     if share >= _TOP_SHARE:
-        warnings.warn(f"the top 1% of faces ({top}) carry {share:.1%} of the Willmore "
+        warnings.warn(f"the top 1% of faces carry {share:.1%} of the Willmore "
                       "energy: a few near-folded or degenerate faces dominate W, which then "
                       "says little about the shape (repair or remesh them)")
     return 0
@@ -287,7 +301,7 @@ def _cmd_transfer(args):
                                transfer)
     print(f"wrote {args.output}: {args.source} with the curvature of {args.target} "
           f"({args.operator}); RMS distance to the target after similarity alignment, "
-          f"relative to the target's bounding-box diagonal: {align(out, target)[1]:.4g}")
+          f"relative to the target's bounding-box diagonal: {align(out, target).error:.4g}")
     return 0
 
 
@@ -303,7 +317,7 @@ def _cmd_paint(args):
 
 def _cmd_figures(args):
     try:
-        from .repro import figures        # optional: needs the notebook extras
+        from .repro import figures  # optional: needs the notebook extras
     except ImportError as err:
         raise ValueError(f"dirac figures needs the notebook extras ({err}); install "
                          "them with pip install 'dirac[notebooks]'") from None
@@ -391,9 +405,10 @@ def _parser():
             "eigenproblem: 'vertex' (Eq. 26, vertex quaternions averaged to faces; smooth on "
             "closed meshes) or 'face' (Eq. 25; for meshes with boundary). Default 'auto': "
             "vertex on closed meshes, face on open ones"))),
-        (["--averaging"], dict(choices=("plain", "covariant"), default="plain", help=(
-            "vertex-to-face averaging of the vertex method: 'plain' (the paper's text, "
-            "default) or 'covariant' (the authors' code; better on noisy or thin meshes)"))))
+        (["--averaging"], dict(choices=("auto", "covariant", "plain"), default="auto", help=(
+            "vertex-to-face averaging of the vertex method: 'covariant' (the authors' code), "
+            "'plain' (the paper's text), or 'auto' (default): covariant for the intrinsic "
+            "operator, plain for the extrinsic one"))))
     writer = options(
         (["-o", "--output"], dict(required=True, metavar="OUT.obj",
                                   help="where to write the result (.obj, .off, .ply, .stl)")),

@@ -1,11 +1,4 @@
-"""Is a surface usable? The share of the Willmore energy in a few faces, and a
-check of the result of a deformation.
-
-:func:`willmore_share` says how much of the Willmore energy (Eq. 11) the
-faces with the most of it carry: on a good mesh W is spread (spot: 15 % in
-the top 1 % of faces), while a few near-folded or degenerate faces can carry
-nearly all of it (the registered lion: 100 %, W = 1.2e34; a pillow of two
-triangles: W = 3e33), and W then says little about the shape.
+"""Is a computed surface usable? A check of the result of a deformation.
 
 Spin transformations (Dirac immersions, fairing, curvature painting and
 transfer) can return a surface that exists but is crumpled: on the
@@ -27,13 +20,11 @@ A result is degenerate when
   exceeds 10: Dirac immersions are conformal (the paper's values tend to 1,
   Fig. 13).
 
-Measured on the first two Dirac immersions of the registry meshes: spot,
-bunny, teddy, homer, cat, lion and woody with the vertex problem have at
-most 2 newly folded edges (0.1 %) and mean errors from 1.14 to 5.2; woody
-with the face problem has 99-126 (5-7 %) and 5.3e3-1.6e4. The smallest
-face area and the closing residual of the position solve are reported too
-but decide nothing: the good results above reach areas of 3e-11 of the mean
-and residuals of 0.29.
+The first Dirac immersions of the registry's closed meshes, and the vertex
+problem's immersion of ``woody``, stay well inside both bounds; the face
+problem's immersion of ``woody`` is far outside both. The smallest face area
+and the closing residual of the position solve are reported too, but decide
+nothing: good results have tiny faces and residuals of a few tenths.
 """
 
 import warnings
@@ -41,40 +32,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import check_mesh, check_number, check_same_faces
-from .curvature import mean_curvature_half_density
+from .checks import check_same_faces
 from .metrics import mean_quasi_conformal_error
+from .spin import SpinTransformation
 
-__all__ = ["willmore_share", "SurfaceCheck", "DegenerateSurfaceWarning", "check_surface"]
+__all__ = ["SurfaceCheck", "DegenerateSurfaceWarning", "check_surface"]
 
 FOLD_ANGLE = 3.0            # radians
 MAX_FOLDED_SHARE = 0.01
 MAX_QUASI_CONFORMAL = 10.0
-
-
-def willmore_share(mesh, fraction=0.01):
-    """The share of the Willmore energy carried by the faces with the most of it.
-
-    Parameters
-    ----------
-    mesh : Mesh
-    fraction : float, in (0, 1]
-        Which share of the faces: the ``ceil(fraction * m)`` (at least one)
-        with the largest ``h_i^2`` (Eq. 11's terms).
-
-    Returns
-    -------
-    share : float
-        Their part of W, in [0, 1] (0 when W = 0).
-    count : int
-        How many faces that is.
-    """
-    check_mesh(mesh)
-    fraction = check_number("fraction", fraction, 0, 1, closed=(False, True))
-    w = np.sort(mean_curvature_half_density(mesh) ** 2)[::-1]
-    count = max(1, int(np.ceil(fraction * w.size)))
-    total = w.sum()
-    return (float(w[:count].sum() / total) if total > 0 else 0.0), count
 
 
 class DegenerateSurfaceWarning(UserWarning):
@@ -145,17 +111,25 @@ def check_surface(mesh, result, residual=None):
     ----------
     mesh : Mesh
         The input.
-    result : Mesh
-        The deformed surface, with the same faces (e.g. the output of
-        :func:`dirac.dirac_immersion`).
+    result : Mesh or SpinTransformation
+        The deformed surface, with the same faces: a mesh, or the result of
+        :func:`dirac.spin_transform` and the applications built on it
+        (:func:`dirac.dirac_immersion`, :func:`dirac.paint_curvature`, ...),
+        whose closing residual is then reported.
     residual : float, optional
-        The closing residual of the position solve
-        (``spin_transform(..., return_residual=True)``), reported only.
+        The closing residual of the position solve, for a ``result`` given
+        as a mesh; reported only.
 
     Returns
     -------
     SurfaceCheck
+
+    Examples
+    --------
+    >>> check_surface(mesh, dirac.dirac_immersion(mesh)).warn()   # doctest: +SKIP
     """
+    if isinstance(result, SpinTransformation):
+        result, residual = result.mesh, result.closing_residual
     check_same_faces(mesh, result, ("mesh", "result"))
     folded = ((np.abs(result.bending_angles) > FOLD_ANGLE)
               & (np.abs(mesh.bending_angles) <= FOLD_ANGLE))

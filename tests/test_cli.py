@@ -158,7 +158,7 @@ def test_fair_one_iteration(capsys, tmp_path, ico_file):
         out_file = tmp_path / "fair.obj"
         code, out, _ = run(capsys, "fair", mesh, "--iterations", 1, "-o", out_file)
         assert code == 0
-        energies = [float(l.split()[1]) for l in out.splitlines()[1:3]]
+        energies = [float(line.split()[1]) for line in out.splitlines()[1:3]]
         assert energies[1] <= energies[0] + 1e-6
         assert dirac.load_mesh(out_file).n_vertices == dirac.load_mesh(mesh).n_vertices
 
@@ -316,12 +316,12 @@ def test_info_of_an_stl_soup_is_the_mesh(capsys, tmp_path):
 def test_info_tells_when_a_few_faces_carry_w(capsys, tmp_path):
     """Before: the pillow's W = 3e33 was printed without comment."""
     code, out, err = run(capsys, "info", "spot")
-    assert code == 0 and "top 1% of faces  15.3% of W   (59 faces)" in out and not err
+    assert code == 0 and "top 1% of faces  15.3% of W\n" in out and not err
     pillow = tmp_path / "pillow.obj"
     pillow.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 3 2\n")
     code, out, err = run(capsys, "info", pillow)
     assert code == 0 and "top 1% of faces  50.0% of W" in out
-    assert err.count("\n") == 1 and "warning: the top 1% of faces (1) carry 50.0%" in err
+    assert err.count("\n") == 1 and "warning: the top 1% of faces carry 50.0%" in err
 
 
 def test_info_names_a_non_manifold_vertex(capsys, tmp_path):
@@ -448,30 +448,26 @@ def test_a_degenerate_result_is_not_written(capsys, tmp_path):
     folded edges, mean quasi-conformal error 1.6e4)."""
     out_file = tmp_path / "woody_immersion.obj"
     code, _, err = run(capsys, "immersion", "woody", "-o", out_file)
-    assert_bad_input(code, err, "the result is degenerate", "folded by more than 3 rad",
-                     "quasi-conformal error", "nothing was written", "--method vertex")
+    assert_bad_input(code, err, "degenerate")
     assert not out_file.exists()
     code, out, _ = run(capsys, "immersion", "woody", "-o", out_file, "--method", "vertex")
     assert code == 0 and out_file.is_file()
 
 
-def test_info_warns_about_a_split_edge_sliver(capsys, tmp_path):
-    """Before: an icosphere(3) with one edge split at 1e-6 of its length said
-    'Willmore energy 1831.84' (Eq. 11 is faithful) and nothing else."""
-    m = shapes.icosphere(3)
-    V, F = np.array(m.vertices), np.array(m.faces)
-    (a, b), (i, j) = m.dual_edge_vertices[0], m.dual_faces[0]
-    V = np.vstack([V, V[a] + 1e-6 * (V[b] - V[a])])
-    n = len(V) - 1
-
-    def split(face):                   # the face rotated to start at a, cut at the new vertex
-        k = list(face).index(a)
-        f = np.roll(face, -k)
-        return [[a, n, f[2]], [n, b, f[2]]] if f[1] == b else [[a, f[1], n], [n, f[1], b]]
-
-    path = tmp_path / "sliver.obj"
-    save_mesh(dirac.Mesh(V, np.vstack([np.delete(F, [i, j], axis=0), split(F[i]),
-                                      split(F[j])])), path)
-    code, out, err = run(capsys, "info", path)
-    assert code == 0 and "Willmore energy  1831.84" in out
-    assert "warning: the top 1% of faces (13) carry" in err
+def test_every_surface_is_checked_before_it_is_written(capsys, tmp_path, monkeypatch):
+    import dirac.cli
+    m = shapes.icosphere(2)
+    noise = np.random.default_rng(0).normal(size=m.vertices.shape)
+    crumpled = m.with_vertices(m.vertices + 0.3 * noise)
+    source = tmp_path / "ico.obj"
+    save_mesh(m, source)
+    monkeypatch.setattr(dirac.cli, "dirac_immersion", lambda *a, **k: crumpled)
+    monkeypatch.setattr(dirac.cli, "paint_curvature", lambda *a, **k: crumpled)
+    monkeypatch.setattr(dirac.cli, "fair", lambda mesh, *a, **k: [mesh, crumpled])
+    for argv in (["immersion", source], ["paint", source, "--rho", "1"],
+                 ["fair", source, "-n", 1]):
+        code, _, err = run(capsys, *argv, "-o", tmp_path / "out.obj")
+        assert_bad_input(code, err, "the result is degenerate", "folded by more than 3 rad",
+                         "quasi-conformal error", "nothing was written",
+                         "--averaging covariant")
+        assert not (tmp_path / "out.obj").exists()

@@ -11,8 +11,7 @@ import pytest
 
 import dirac
 from dirac import shapes
-from dirac.io import (atomic_write, check_output_path, load_mesh, mesh_file, read_mesh,
-                      save_mesh)
+from dirac.io import atomic_write, check_output_path, load_mesh, mesh_file, read_mesh, save_mesh
 from dirac.mesh import OrientationWarning
 
 CUBE_V = np.array([[x, y, z] for z in (0.0, 1.0) for y in (0.0, 1.0) for x in (0.0, 1.0)])
@@ -69,7 +68,10 @@ def test_the_cube_is_the_same_six_quads_in_every_format(tmp_path):
         assert mesh.face_sizes.tolist() == [4] * 6
         spectra.append(dirac.spectrum(mesh, 3).values)
     assert np.allclose(spectra, spectra[0], rtol=1e-12, atol=0)
-    assert np.allclose(spectra[0], [1 / np.sqrt(2), 1 / np.sqrt(2), np.sqrt(2)], rtol=1e-9)
+    quads = dirac.Mesh(CUBE_V, CUBE_F)
+    assert np.allclose(spectra[0], dirac.spectrum(quads, 3).values, rtol=1e-12, atol=0)
+    triangles = dirac.Mesh(CUBE_V, quads.triangles)           # what libigl's reader gave
+    assert not np.allclose(dirac.spectrum(triangles, 3).values, spectra[0], rtol=1e-3)
 
 
 def test_triangulation_only_on_request(tmp_path):

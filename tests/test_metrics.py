@@ -1,12 +1,19 @@
-"""Tests for dirac.metrics: quasi-conformal error, alignment, correlation."""
+"""Tests for dirac.metrics: quasi-conformal error, flipped faces, alignment,
+correlation, mesh quality."""
 
 import numpy as np
 import pytest
 
 from dirac import shapes
 from dirac.mesh import Mesh
-from dirac.metrics import (align, mean_quasi_conformal_error, quasi_conformal_error,
-                           weighted_correlation)
+from dirac.metrics import (
+    align,
+    flipped_faces,
+    mean_quasi_conformal_error,
+    mesh_quality,
+    quasi_conformal_error,
+    weighted_correlation,
+)
 from helpers import axis_rotation, lumpy_sphere
 
 R = axis_rotation([1.0, -2.0, 0.5], 0.7)
@@ -101,3 +108,76 @@ def test_weighted_correlation_weights_are_multiplicities():
         weighted_correlation(x, y[:-1])
     with pytest.raises(ValueError, match="finite"):
         weighted_correlation(np.r_[x[:-1], np.nan], y)
+
+
+def _plane_coordinates(points, normal):
+    """Corner coordinates in an orthonormal basis of the plane orthogonal to
+    normal (from an SVD: another basis than the library's)."""
+    x = points - points.mean(axis=0)
+    x = x - np.outer(x @ normal, normal)
+    basis = np.linalg.svd(x, full_matrices=False)[2][:2]
+    return x @ basis.T
+
+
+def test_quasi_conformal_error_of_non_planar_quads_uses_the_face_plane():
+    """For non-planar polygons the corners are projected to the plane of the
+    face's vector area before the least-squares fit: compared with an
+    independent projection and basis, on twisted quads under a shear."""
+    x, y = np.meshgrid(np.linspace(0, 1, 4), np.linspace(0, 1, 4))
+    z = 0.4 * (x - 0.5) * (y - 0.5) + 0.1 * x ** 2                  # a saddle: twisted quads
+    V = np.column_stack([x.ravel(), y.ravel(), z.ravel()])
+    F = [[4 * j + i, 4 * j + i + 1, 4 * j + i + 5, 4 * j + i + 4]
+         for j in range(3) for i in range(3)]
+    a = Mesh(V, F)
+    assert a.net_violation > 1e-3                                   # genuinely non-planar
+    b = a.with_vertices(V @ np.array([[1.5, 0.2, 0.0], [0.0, 0.8, 0.3], [0.1, 0.0, 1.0]]))
+    expected = []
+    for f, na, nb in zip(a.faces, a.face_normals, b.face_normals):
+        p, q = _plane_coordinates(a.vertices[f], na), _plane_coordinates(b.vertices[f], nb)
+        J = np.linalg.lstsq(p, q, rcond=None)[0].T
+        s = np.linalg.svd(J, compute_uv=False)
+        expected.append(s[0] / s[1])
+    got = quasi_conformal_error(a, b)
+    assert np.ptp(got) > 1e-3
+    assert np.allclose(got, expected, rtol=1e-10)
+
+
+def test_align_returns_named_fields():
+    m = lumpy_sphere()
+    result = align(2.0 * m.vertices + 1.0, m)
+    vertices, error = result                                        # a named pair
+    assert result.error == error < 1e-14 and np.allclose(result.vertices, m.vertices)
+
+
+# ----------------------------------------------------------------------
+# flipped faces and mesh quality
+def test_flipped_faces_are_those_a_map_folds_over():
+    m = shapes.icosphere(2)
+    assert not flipped_faces(m, m).any()
+    assert not flipped_faces(m, m.with_vertices(2.0 * m.vertices @ R.T + 1.0)).any()
+    F = np.asarray(m.faces)
+    ring = np.setdiff1d(F[np.any(F == 0, axis=1)], [0])
+    V = m.vertices.copy()
+    V[0] += 1.8 * (V[ring[0]] - V[0])            # dragged over a neighbour: faces fold over
+    pushed = m.with_vertices(V)
+    flipped = flipped_faces(m, pushed)
+    turned = np.sum(pushed.face_normals * m.face_normals, axis=1) < 0   # a local fold: the
+    assert flipped.sum() >= 2 and np.array_equal(flipped, turned)     # normals reverse
+    assert not flipped_faces(pushed, pushed).any()    # folded in both: not flipped by the map
+
+
+def test_mesh_quality():
+    q = mesh_quality(shapes.icosphere(0))                          # 20 equilateral faces
+    assert q["faces"] == 20 and q["min_angle_deg"] == pytest.approx(60.0)
+    assert q["max_bending_deg"] == pytest.approx(np.degrees(np.arccos(np.sqrt(5) / 3)))
+    assert q["top1pct_willmore_share"] == pytest.approx(1 / 20)   # one face of twenty alike
+    sphere = shapes.icosphere(3)
+    even = mesh_quality(sphere)
+    assert even["willmore"] == pytest.approx(4 * np.pi, rel=0.01)
+    assert even["top1pct_willmore_share"] < 0.02
+    V = sphere.vertices.copy()
+    V[0] *= 1.6                                   # one sharp spike: its faces hold most of W
+    spiky = mesh_quality(sphere.with_vertices(V))
+    assert spiky["top1pct_willmore_share"] > 0.3 and spiky["max_bending_deg"] > 60
+    quads = mesh_quality(shapes.uv_sphere(6, 12, quads=True))
+    assert 0 < quads["min_angle_deg"] < 90

@@ -9,12 +9,12 @@ import warnings
 import igl
 import numpy as np
 import pytest
+from test_mesh import pinched_sphere, two_cones
 
 import dirac
 import dirac.mesh_repair
 from dirac import repair, shapes
 from dirac.mesh import OrientationWarning
-from test_mesh import pinched_sphere, two_cones
 
 
 def signed_volume(V, F):

@@ -233,7 +233,8 @@ def test_folded_plane_is_an_isometric_non_planar_deformation():
     # genuinely 3D: centred vertices span three dimensions
     s = np.linalg.svd(folded.vertices - folded.vertices.mean(axis=0), compute_uv=False)
     assert s[2] > 0.1 * s[0]
-    # folds only along their grid lines, each by its angle (sign: SPEC bending)
+    # folds only along their grid lines, each by its angle (sign: the signed
+    # bending angle of docs/conventions.md)
     theta = folded.bending_angles
     bent = np.abs(theta) > 1e-12
     assert bent.sum() == 2 * (n - 1)
@@ -371,7 +372,7 @@ def test_random_sphere_min_spacing_matches_sequential_dart_throwing():
     for k, p in enumerate(P):
         if all(np.linalg.norm(p - P[q]) > r for q in kept):
             kept.append(k)
-    np.testing.assert_array_equal(shapes._poisson_disk(P, r), kept)
+    np.testing.assert_array_equal(shapes.poisson_disk(P, r), kept)
 
 
 def test_random_sphere_min_spacing_validation():
