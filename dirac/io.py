@@ -346,6 +346,14 @@ def _read_stl(data_bytes):
 _READERS = {".obj": _read_obj, ".off": _read_off, ".ply": _read_ply, ".stl": _read_stl}
 
 
+def _existing_file(path):
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no mesh file at {path}" + (" (it is a directory)"
+                                                             if path.is_dir() else ""))
+    return path
+
+
 def _format(path, what="read"):
     suffix = Path(path).suffix.lower()
     if suffix not in MESH_SUFFIXES:
@@ -382,10 +390,7 @@ def read_mesh(path, *, triangulate=False):
         be read (with its number), OBJ indices that are 0 (OBJ indices start
         at 1), too large or out of range, a truncated file, or no faces.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no mesh file at {path}" + (" (it is a directory)"
-                                                             if path.is_dir() else ""))
+    path = _existing_file(path)
     suffix = _format(path)
     try:
         V, corners, sizes = _READERS[suffix](path.read_bytes())
@@ -414,11 +419,7 @@ def mesh_file(name_or_path):
     """
     if isinstance(name_or_path, str) and Path(name_or_path).stem == name_or_path:
         return data.fetch(name_or_path)
-    path = Path(name_or_path)
-    if not path.is_file():
-        raise FileNotFoundError(f"no mesh file at {path}" + (" (it is a directory)"
-                                                             if path.is_dir() else ""))
-    return path
+    return _existing_file(name_or_path)
 
 
 def load_mesh(name_or_path, *, triangulate=False, repair=False):

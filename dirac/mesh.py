@@ -96,8 +96,12 @@ def fan_triangles(corners, sizes):
     return np.stack([corners[start[face[fan]]], corners[fan], corners[fan + 1]], axis=1)
 
 
-def _check_extent(V):
-    """ValueError for vertex positions outside the range the numerics handle."""
+def _check_positions(V):
+    """ValueError for non-finite positions, or positions outside the range the
+    numerics handle."""
+    bad = np.flatnonzero(~np.all(np.isfinite(V), axis=1))
+    if bad.size:
+        raise ValueError(f"V has non-finite coordinates at vertices {_listing(bad)}")
     extent = float(np.ptp(V, axis=0).max()) if V.shape[0] > 1 else 0.0
     low, high = _EXTENT_RANGE
     if extent and not low <= extent <= high:
@@ -185,10 +189,7 @@ class Mesh:
         V = as_vertices(V)
         if V.shape[0] == 0:
             raise ValueError("the mesh is empty: V has no vertices")
-        bad = np.flatnonzero(~np.all(np.isfinite(V), axis=1))
-        if bad.size:
-            raise ValueError(f"V has non-finite coordinates at vertices {_listing(bad)}")
-        _check_extent(V)
+        _check_positions(V)
 
         corners, sizes = _read_faces(F)
         if sizes.size == 0:
@@ -609,10 +610,7 @@ class Mesh:
         V = as_vertices(V)
         if V.shape != self._V.shape:
             raise ValueError(f"V must have shape {self._V.shape}, got {V.shape}")
-        bad = np.flatnonzero(~np.all(np.isfinite(V), axis=1))
-        if bad.size:
-            raise ValueError(f"V has non-finite coordinates at vertices {_listing(bad)}")
-        _check_extent(V)
+        _check_positions(V)
         out = object.__new__(Mesh)
         out.__dict__.update({k: self.__dict__[k] for k in self._TOPOLOGY if k in self.__dict__})
         V.setflags(write=False)

@@ -167,7 +167,7 @@ def repair(V, F, tolerance=1e-10, largest_component=False):
 
     Examples
     --------
-    >>> V, F = igl.read_triangle_mesh(str(dirac.data.fetch("camel_gallop_01")))
+    >>> V, F = dirac.io.read_mesh(dirac.data.fetch("camel_gallop_01"))
     >>> mesh = dirac.Mesh(*dirac.repair(V, F))      # doctest: +SKIP
     """
     V, F = _as_arrays(V, F)

@@ -14,6 +14,7 @@ from test_mesh import pinched_sphere, two_cones
 import dirac
 import dirac.mesh_repair
 from dirac import repair, shapes
+from dirac.io import read_mesh
 from dirac.mesh import OrientationWarning
 
 
@@ -38,7 +39,7 @@ def ico(level=1):
 # non-manifold camel: named edges, a suggested repair, and the repair works
 @pytest.fixture(scope="module")
 def camel_arrays():
-    V, F = igl.read_triangle_mesh(str(dirac.data.fetch("camel_gallop_01")))
+    V, F = read_mesh(dirac.data.fetch("camel_gallop_01"))
     return V, F
 
 
@@ -263,7 +264,7 @@ def test_repair_orients_each_closed_component_outward():
 
 
 def test_repair_makes_no_noise_on_stderr(capfd):
-    V, F = igl.read_triangle_mesh(str(dirac.data.fetch("camel_gallop_01")))
+    V, F = read_mesh(dirac.data.fetch("camel_gallop_01"))
     repair(V, F)
     repair(*two_cones())
     captured = capfd.readouterr()
