@@ -4,6 +4,7 @@ one writer, clear one-line errors, atomic writes and output checks."""
 import os
 import stat
 import struct
+import warnings
 
 import igl
 import numpy as np
@@ -340,3 +341,17 @@ def test_read_only_directory_is_refused(tmp_path):
             check_output_path(folder / "x.obj")
     finally:
         folder.chmod(0o700)
+
+
+def test_every_registry_mesh_loads_unchanged_and_silently():
+    """No registry mesh (but camel_gallop_01, the known bad one) trips the new
+    checks: no non-manifold vertex, no inward component, the file's faces as
+    they are."""
+    for name in dirac.data.registry():
+        if name == "camel_gallop_01":
+            continue
+        V, F = read_mesh(dirac.data.fetch(name))
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            mesh = load_mesh(name)
+        assert np.array_equal(mesh.vertices, V) and np.array_equal(mesh.faces, F), name

@@ -556,3 +556,25 @@ def test_fan_triangles_of_mixed_polygons():
     assert T.shape == (int(np.sum(m.face_sizes - 2)), 3)
     assert np.array_equal(T[:2], [[0, 2, 3], [0, 3, 1]]) and np.array_equal(T, m.triangles)
     assert np.isclose(0.5 * igl.doublearea(V, T).sum(), m.total_area)
+
+
+def test_every_shape_passes_the_new_checks_silently():
+    """Every surface of dirac.shapes, with its defaults and the variants the
+    notebooks use, has manifold vertices and outward closed components."""
+    import inspect
+
+    def needs_nothing(f):
+        return all(p.default is not p.empty for p in inspect.signature(f).parameters.values())
+
+    makers = [f for name, f in inspect.getmembers(shapes, inspect.isfunction)
+              if f.__module__ == "dirac.shapes" and not name.startswith("_") and needs_nothing(f)]
+    assert len(makers) >= 10
+    variants = [lambda: shapes.uv_sphere(quads=True), lambda: shapes.torus(twist=1),
+                lambda: shapes.torus(cross_section="figure8"),
+                lambda: shapes.torus(R=1.0, r=0.2, twist=1, cross_section="figure8"),
+                lambda: shapes.folded_plane(9, folds=3), lambda: shapes.bumpy_plane(jitter=0.2),
+                lambda: shapes.invert(shapes.icosphere(2), [3.0, 0.5, -0.2])]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for make in makers + variants:
+            assert isinstance(make(), Mesh)
