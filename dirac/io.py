@@ -117,7 +117,7 @@ def _read_obj(data_bytes):
     before = np.searchsorted(v_lines, corner_line)
     corners = np.where(index > 0, index - 1, before + index)
     for bad, problem in [
-            (index == 0, "is 0; OBJ indices start at 1 (is the file 0-based?)"),
+            (index == 0, "is not allowed: OBJ indices start at 1 (is the file 0-based?)"),
             (index > len(V), f"exceeds the number of vertices, {len(V)}"),
             ((index < 0) & (corners < 0), "counts back beyond the first vertex")]:
         if np.any(bad):

@@ -195,7 +195,7 @@ def test_save_mesh_refuses_what_it_cannot_write(tmp_path):
     ("huge.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999\n",
      ["line 4", "99999999999999999999 is too large"]),
     ("zero.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
-     ["line 4", "index 0", "OBJ indices start at 1"]),
+     ["line 4", "vertex index 0 is not allowed: OBJ indices start at 1"]),
     ("beyond.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n", ["exceeds the number of vertices, 3"]),
     ("back.obj", b"v 0 0 0\nv 1 0 0\nf 1 2 -3\nv 0 1 0\n", ["line 3", "counts back"]),
     ("word.obj", b"v 0 0 zero\nf 1 2 3\n", ["line 1", "'zero' is not a number"]),
