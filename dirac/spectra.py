@@ -374,7 +374,7 @@ class DiracProblem:
 
     def __init__(self, mesh, *, operator="intrinsic", method="auto", averaging="auto",
                  ill_posed="warn"):
-        check_mesh(mesh)
+        check_mesh(mesh, interior_edges=True)
         method = resolve_method(mesh, method)
         averaging = resolve_averaging(operator, averaging)
         check_choice("ill_posed", ill_posed, ILL_POSED)
