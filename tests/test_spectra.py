@@ -385,10 +385,9 @@ def test_face_method_kernel_of_an_odd_open_mesh():
     """An odd number of faces and a spectrum symmetric about 0 (n_i phi_i maps
     lambda to -lambda): one eigenvalue must be 0."""
     grid = shapes.folded_plane(17, folds=1)                 # 512 triangles
-    F = np.asarray(grid.faces)
-    used = np.bincount(F.ravel(), minlength=grid.n_vertices)
-    drop = next(i for i, f in enumerate(F) if np.all(used[f] > 1) and i > 0)
-    odd = dirac.Mesh(grid.vertices, np.delete(F, drop, axis=0))
+    centre = grid.face_centroids - grid.face_centroids.mean(axis=0)
+    drop = int(np.argmin(np.linalg.norm(centre, axis=1)))  # a hole: no bowtie vertex
+    odd = dirac.Mesh(grid.vertices, np.delete(np.asarray(grid.faces), drop, axis=0))
     assert odd.n_faces % 2 == 1 and 2 * odd.n_faces > 600     # the iterative route
     exact = _dense_face_spectrum(odd, "intrinsic")
     assert np.abs(exact).min() < 1e-12
