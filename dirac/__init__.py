@@ -25,8 +25,10 @@ The modules, in the order of the paper:
                             reconstruction (Secs. 5.3, 5.5)
 :mod:`dirac.descriptors`    rigid-motion invariants and kernel signatures
                             (Thm 5.2, Sec. 5.4)
-:mod:`dirac.metrics`        quasi-conformal error, alignment, correlation
-                            (Secs. 5.4-5.6)
+:mod:`dirac.metrics`        quasi-conformal error, alignment, correlation,
+                            mesh quality (Secs. 5.4-5.6)
+:mod:`dirac.quality`        is a computed surface usable (folded edges,
+                            quasi-conformal error)
 :mod:`dirac.baselines`      the methods the paper compares against
 :mod:`dirac.eigensolver`    quaternionic block Lanczos and its driver
 :mod:`dirac.linalg`         the positive definite factorisations
@@ -45,7 +47,7 @@ The modules, in the order of the paper:
 ==========================  ==============================================
 """
 
-from . import baselines, data, plot, quaternion, shapes
+from . import baselines, data, plot, quality, quaternion, shapes
 from .curvature import (
                         edge_mean_curvature,
                         gaussian_curvature_density,
@@ -61,7 +63,7 @@ from .descriptors import Invariants, dirac_signature, invariants, kernel_signatu
 from .eigensolver import ConvergenceError
 from .immersion import dirac_immersion, fair, spectral_reconstruction
 from .io import load_mesh, save_mesh
-from .mesh import Mesh
+from .mesh import Mesh, OrientationWarning
 from .mesh_repair import repair
 from .metrics import (
                         Alignment,
@@ -96,7 +98,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     # Sec. 3: meshes and nets
-    "Mesh", "load_mesh", "save_mesh", "repair",
+    "Mesh", "OrientationWarning", "load_mesh", "save_mesh", "repair",
     # Sec. 4.1: curvature
     "edge_mean_curvature", "mean_curvature", "mean_curvature_half_density",
     "net_mean_curvature", "willmore_energy", "relative_mean_curvature", "integrate_density",
@@ -121,5 +123,5 @@ __all__ = [
     "quasi_conformal_error", "mean_quasi_conformal_error", "align", "Alignment",
     "weighted_correlation",
     # subpackages and modules used by name
-    "baselines", "data", "plot", "quaternion", "shapes",
+    "baselines", "data", "plot", "quality", "quaternion", "shapes",
 ]

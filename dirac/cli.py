@@ -15,7 +15,6 @@ import os
 import sys
 import textwrap
 import warnings
-from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -23,14 +22,13 @@ from tqdm.auto import tqdm
 
 from . import __version__, plot
 from . import quaternion as Q
-from .curvature import integrate_density, willmore_energy
+from .curvature import willmore_energy
 from .data import registry
 from .eigensolver import ConvergenceError
-from .expressions import FUNCTIONS, evaluate_expression
+from .expressions import FUNCTIONS, face_rho
 from .immersion import dirac_immersion, fair
 from .io import (
     MESH_SUFFIXES,
-    atomic_path,
     atomic_write,
     check_output_path,
     load_mesh,
@@ -44,46 +42,10 @@ from .quality import check_surface
 from .spectra import spectrum
 from .spin import SpinTransformation
 
-__all__ = ["main", "face_rho"]
+__all__ = ["main"]
 
 _PROG = "dirac"
 _TOP_SHARE = 0.5      # warn when 1 % of the faces (at least one) carry half of W or more
-
-
-def face_rho(mesh, spec):
-    """Prescribed integrated curvature rho (m,) for ``dirac paint``.
-
-    Parameters
-    ----------
-    mesh : Mesh
-    spec : str
-        Either a file (``.npy``, or text with one number per face) holding
-        rho itself, integrated per face (units of length); or an expression
-        in x, y, z (:func:`evaluate_expression`) giving a mean curvature
-        (units 1/length) at the face centroids, integrated over each face:
-        ``rho_i = f(c_i) A_i``. So ``1`` on the unit sphere is its own mean
-        curvature.
-
-    Returns
-    -------
-    (m,) float array
-    """
-    path = Path(spec)
-    if path.suffix and path.is_file():
-        try:
-            rho = np.load(path, allow_pickle=False) if path.suffix == ".npy" \
-                else np.loadtxt(path, delimiter="," if path.suffix == ".csv" else None)
-        except ValueError as err:
-            raise ValueError(f"cannot read rho from {path}: {err}") from None
-        rho = np.asarray(rho, dtype=float).ravel()
-        if rho.shape != (mesh.n_faces,):
-            raise ValueError(f"{path} holds {rho.size} values, the mesh has "
-                             f"{mesh.n_faces} faces (rho needs one value per face)")
-        return rho
-    if path.suffix in (".npy", ".txt", ".csv") and not path.exists():
-        raise FileNotFoundError(f"no rho file at {path}")
-    c = mesh.face_centroids
-    return integrate_density(mesh, evaluate_expression(spec, c[:, 0], c[:, 1], c[:, 2]))
 
 
 # ----------------------------------------------------------------------
@@ -135,8 +97,7 @@ def _text_output(path):
 
 
 def _save_png(fig, path):
-    with atomic_path(path) as tmp:
-        plot.savefig(fig, tmp)
+    plot.savefig(fig, path)                      # atomic
     plt.close(fig)
 
 
@@ -227,7 +188,8 @@ def _cmd_spectrum(args):
         step(0)
         mesh = _load(path, args)
         step(1)
-        s = spectrum(mesh, args.k, operator=args.operator, **_solver(args))
+        s = spectrum(mesh, args.k, operator=args.operator, progress=_progress(args.quiet),
+                     **_solver(args))
         step(2)
         magnitude = Q.norm(s.phi)                                  # (k, m)
         index = np.arange(1, s.values.size + 1)
@@ -271,7 +233,8 @@ def _spectrum_figure(mesh, s, magnitude, panels=5):
 
 def _cmd_immersion(args):
     (mesh,), out = _deform(args, [args.mesh], "Dirac immersion",
-                           lambda m: dirac_immersion(m, args.k, **_solver(args)))
+                           lambda m: dirac_immersion(m, args.k, progress=_progress(args.quiet),
+                                                     **_solver(args)))
     print(f"wrote {args.output}: Dirac immersion {args.k} of {mesh!r}; Willmore energy "
           f"{willmore_energy(mesh):.6g} -> {willmore_energy(out):.6g}")
     return 0
@@ -306,12 +269,15 @@ def _cmd_transfer(args):
 
 
 def _cmd_paint(args):
-    (mesh,), _ = _deform(args, [args.mesh], "spin transformation",
-                         lambda m: paint_curvature(m, face_rho(m, args.rho), **_solver(args),
-                                                   operator=args.operator))
-    rho = face_rho(mesh, args.rho)
+    rho = {}
+
+    def paint(mesh):
+        rho["rho"] = face_rho(mesh, args.rho)
+        return paint_curvature(mesh, rho["rho"], operator=args.operator, **_solver(args))
+
+    (mesh,), _ = _deform(args, [args.mesh], "spin transformation", paint)
     print(f"wrote {args.output}: {mesh!r} painted with rho in "
-          f"[{rho.min():.4g}, {rho.max():.4g}] ({args.operator})")
+          f"[{rho['rho'].min():.4g}, {rho['rho'].max():.4g}] ({args.operator})")
     return 0
 
 

@@ -1,17 +1,21 @@
 """Arithmetic expressions in x, y, z, parsed and never executed.
 
 The command line (``dirac paint --rho``) lets users prescribe a curvature as
-a formula of the face centroids, such as ``"10*x*y*z"``; this module turns
-such a string into numbers without ``eval``.
+a formula of the face centroids, such as ``"10*x*y*z"``, or as a file;
+:func:`evaluate_expression` turns such a string into numbers without
+``eval``, :func:`face_rho` into the integrated rho of a mesh.
 """
 
 import ast
 import math
 import operator as _op
+from pathlib import Path
 
 import numpy as np
 
-__all__ = ["evaluate_expression", "FUNCTIONS"]
+from .curvature import integrate_density
+
+__all__ = ["evaluate_expression", "face_rho", "FUNCTIONS"]
 
 _BINARY = {ast.Add: _op.add, ast.Sub: _op.sub, ast.Mult: _op.mul, ast.Div: _op.truediv,
            ast.Pow: _op.pow, ast.Mod: _op.mod}
@@ -100,3 +104,39 @@ def evaluate_expression(text, x, y, z):
     with np.errstate(all="ignore"):
         value = walk(tree)
     return np.broadcast_to(np.asarray(value, dtype=float), names["x"].shape).copy()
+
+
+def face_rho(mesh, spec):
+    """Prescribed integrated curvature rho (m,) for ``dirac paint``.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    spec : str
+        Either a file (``.npy``, or text with one number per face) holding
+        rho itself, integrated per face (units of length); or an expression
+        in x, y, z (:func:`evaluate_expression`) giving a mean curvature
+        (units 1/length) at the face centroids, integrated over each face:
+        ``rho_i = f(c_i) A_i``. So ``1`` on the unit sphere is its own mean
+        curvature.
+
+    Returns
+    -------
+    (m,) float array
+    """
+    path = Path(spec)
+    if path.suffix and path.is_file():
+        try:
+            rho = np.load(path, allow_pickle=False) if path.suffix == ".npy" \
+                else np.loadtxt(path, delimiter="," if path.suffix == ".csv" else None)
+        except ValueError as err:
+            raise ValueError(f"cannot read rho from {path}: {err}") from None
+        rho = np.asarray(rho, dtype=float).ravel()
+        if rho.shape != (mesh.n_faces,):
+            raise ValueError(f"{path} holds {rho.size} values, the mesh has "
+                             f"{mesh.n_faces} faces (rho needs one value per face)")
+        return rho
+    if path.suffix in (".npy", ".txt", ".csv") and not path.exists():
+        raise FileNotFoundError(f"no rho file at {path}")
+    c = mesh.face_centroids
+    return integrate_density(mesh, evaluate_expression(spec, c[:, 0], c[:, 1], c[:, 2]))

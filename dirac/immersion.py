@@ -15,6 +15,7 @@ from tqdm.auto import tqdm
 
 from . import quaternion as Q
 from .checks import check_int, check_mesh
+from .quality import check_surface
 from .spectra import DiracProblem
 from .spin import _transform
 
@@ -112,10 +113,17 @@ def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="wa
         For meshes that are not simply connected (several components, a
         torus, an annulus), saying why, or if the transformation
         degenerates faces.
+
+    Warns
+    -----
+    dirac.quality.DegenerateSurfaceWarning
+        If the result is crumpled (:func:`dirac.quality.check_surface`).
     """
     k = check_int("k", k, 1)
     _check_immersable(mesh)
-    return _immersion(mesh, k, method, averaging, ill_posed, progress)
+    result = _immersion(mesh, k, method, averaging, ill_posed, progress)
+    check_surface(mesh, result).warn(stacklevel=2)
+    return result
 
 
 def fair(mesh, iterations, *, method="auto", averaging="auto", ill_posed="warn",
@@ -148,6 +156,7 @@ def fair(mesh, iterations, *, method="auto", averaging="auto", ill_posed="warn",
     meshes = [mesh]
     for _ in tqdm(range(iterations), desc="fast fairing", disable=not progress):
         meshes.append(_immersion(meshes[-1], 1, method, averaging, ill_posed).mesh)
+    check_surface(mesh, meshes[-1]).warn(stacklevel=2)
     return meshes
 
 

@@ -11,6 +11,7 @@ from tqdm.auto import tqdm
 
 from .checks import check_int, check_number, check_same_faces, check_spin_operator
 from .curvature import integrate_half_density, mean_curvature_half_density
+from .quality import check_surface
 from .spectra import DiracProblem
 
 __all__ = ["paint_curvature", "transfer_curvature", "transfer_curvature_iterative"]
@@ -48,8 +49,10 @@ def paint_curvature(mesh, rho, *, operator="intrinsic", method="auto", averaging
         ``solution.residual``).
     """
     check_spin_operator(operator)
-    return DiracProblem(mesh, operator=operator, method=method, averaging=averaging,
-                        ill_posed=ill_posed).paint(rho)
+    result = DiracProblem(mesh, operator=operator, method=method, averaging=averaging,
+                          ill_posed=ill_posed).paint(rho)
+    check_surface(mesh, result).warn(stacklevel=2)
+    return result
 
 
 def _transfer_rho(current, h_current, h_target, operator):
@@ -91,8 +94,10 @@ def transfer_curvature(source, target, *, operator="intrinsic", method="auto",
     check_spin_operator(operator)
     rho = _transfer_rho(source, mean_curvature_half_density(source),
                         mean_curvature_half_density(target), operator)
-    return DiracProblem(source, operator=operator, method=method, averaging=averaging,
-                        ill_posed=ill_posed).paint(rho)
+    result = DiracProblem(source, operator=operator, method=method, averaging=averaging,
+                          ill_posed=ill_posed).paint(rho)
+    check_surface(source, result).warn(stacklevel=2)
+    return result
 
 
 def transfer_curvature_iterative(source, target, iterations=40, *, step=0.3,
@@ -146,4 +151,5 @@ def transfer_curvature_iterative(source, target, iterations=40, *, step=0.3,
         problem = DiracProblem(current, operator=operator, method=method,
                                averaging=averaging, ill_posed=ill_posed)
         meshes.append(problem.paint(_transfer_rho(current, h, h_step, operator)).mesh)
+    check_surface(source, meshes[-1]).warn(stacklevel=2)
     return meshes

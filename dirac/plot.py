@@ -39,6 +39,7 @@ from matplotlib.collections import PolyCollection
 from matplotlib.colors import Normalize, to_rgb
 
 from .checks import check_mesh
+from .io import atomic_path
 
 __all__ = ["render", "render_row", "show", "plot_spectra", "savefig"]
 
@@ -440,9 +441,13 @@ def plot_spectra(spectra, labels=None, ax=None, *, xlabel="index",
 def savefig(fig, path, dpi=150):
     """Write ``fig`` as an image (PNG for a .png path) with a tight bounding box.
 
-    Parent directories are created. Returns the path as a :class:`pathlib.Path`.
+    Parent directories are created; the file is written to a temporary name
+    and renamed into place (:func:`dirac.io.atomic_path`), so an interrupted
+    write leaves the old image or none. Returns the path as a
+    :class:`pathlib.Path`.
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi, bbox_inches="tight", pad_inches=0.05)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight", pad_inches=0.05)
     return path

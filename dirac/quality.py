@@ -2,9 +2,9 @@
 
 Spin transformations (Dirac immersions, fairing, curvature painting and
 transfer) can return a surface that exists but is crumpled: on the
-registered disk ``woody`` the face problem's first Dirac immersion has 126
-edges folded flat and a mean quasi-conformal error of 1.6e4, although every
-face has a positive area. :func:`check_surface` measures such a result
+registered disk ``woody`` the face problem's first Dirac immersion folds
+many edges flat and is far from conformal, although every face has a
+positive area. :func:`check_surface` measures such a result
 against its input (same faces); :class:`SurfaceCheck` holds the numbers and
 says whether the result is degenerate and why, and
 :meth:`SurfaceCheck.warn` issues a :class:`DegenerateSurfaceWarning`, which

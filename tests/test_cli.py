@@ -14,8 +14,8 @@ import pytest
 
 import dirac
 from dirac import shapes
-from dirac.cli import face_rho, main
-from dirac.expressions import evaluate_expression
+from dirac.cli import main
+from dirac.expressions import evaluate_expression, face_rho
 from dirac.io import save_mesh
 
 COMMANDS = ["info", "spectrum", "immersion", "fair", "transfer", "paint", "figures"]

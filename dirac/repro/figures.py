@@ -31,6 +31,7 @@ from pathlib import Path
 import nbformat
 from nbclient import NotebookClient
 
+from ..io import atomic_write
 from .environment import environment_table
 from .report import Report
 
@@ -163,7 +164,8 @@ def write_report(figures):
             "cannot be compared caps it at *partly*.\n\n"
             + "\n".join(summary) + "\n\n" + _environment_section(records)
             + "\n".join(sections))
-    (figures / "README.md").write_text(text)
+    with atomic_write(figures / "README.md") as file:
+        file.write(text)
 
 
 def _environment_section(records):
@@ -265,7 +267,8 @@ def main(argv=None):
             print(f"[{i:2d}/{len(paths)}] {path.name:<40} {status:<6} {seconds:7.1f} s",
                   flush=True)
     failed.sort()
-    (figures / "runtimes.json").write_text(json.dumps(runtimes, indent=2, sort_keys=True) + "\n")
+    with atomic_write(figures / "runtimes.json") as file:
+        file.write(json.dumps(runtimes, indent=2, sort_keys=True) + "\n")
     write_report(figures)
 
     total = time.perf_counter() - start

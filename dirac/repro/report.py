@@ -46,6 +46,7 @@ from pathlib import Path
 import numpy as np
 
 from ..checks import check_int, check_mesh
+from ..io import atomic_write
 from ..metrics import mesh_quality
 from .environment import environment
 
@@ -406,7 +407,8 @@ class Report:
         directory = figures_dir() if directory is None else Path(directory)
         directory.mkdir(parents=True, exist_ok=True)
         path = directory / f"{self.figure}.json"
-        path.write_text(json.dumps(self.to_dict(), indent=2, sort_keys=True) + "\n")
+        with atomic_write(path) as file:
+            file.write(json.dumps(self.to_dict(), indent=2, sort_keys=True) + "\n")
         return path
 
     @classmethod
