@@ -10,5 +10,6 @@ channels:
 dependencies:
   - python=3.11
   - pip
+  - scikit-sparse          # CHOLMOD, the faster factorisation backend (dirac.linalg)
   - pip:
       - -e .[test,notebooks]

@@ -14,26 +14,25 @@ and spends most of its solves doing so.
   degenerate even as quaternionic ones (symmetric meshes), and full
   reorthogonalisation keeps the basis orthonormal.
 * :func:`eigenpairs`, the driver used by :mod:`dirac.spectra` and the
-  baselines: it renumbers the pencil by nested dissection of the mesh
-  (:mod:`dirac.ordering`), factorises one Hermitian matrix with SuperLU and
-  runs the Lanczos on the inverted pencil (dense LAPACK for small ones).
-  A :class:`FactorCache` passed to it keeps the ordering and the
-  factorisation for the next call on the same matrix.
+  baselines: it factorises one Hermitian matrix of the pencil
+  (:func:`dirac.linalg.factorize`: CHOLMOD or SuperLU, METIS-ordered) and
+  runs the Lanczos on the inverted pencil (dense LAPACK for small ones),
+  with one BLAS thread (:func:`dirac.linalg.single_threaded`). A
+  :class:`FactorCache` passed to it keeps the factorisation for the next
+  call on the same matrix.
 """
-
-import hashlib
 
 import numpy as np
 import scipy.linalg as sla_dense
 import scipy.sparse as sp
-import scipy.sparse.linalg as sla
 
-from .ordering import nested_dissection
+from .linalg import FactorCache, single_threaded
 
 __all__ = ["ConvergenceError", "FactorCache", "J", "eigenpairs", "quaternionic_eigsh",
            "rayleigh_ritz"]
 
 _DENSE_LIMIT = 600          # complex unknowns below which dense LAPACK is used
+_BASIS_BYTES = 768 * 2**20  # memory for the Lanczos basis V and B V before restarts
 
 
 def J(X):
@@ -73,8 +72,8 @@ class ConvergenceError(RuntimeError):
         self.vectors = vectors
 
 
-def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
-                       max_dim=None, seed=20180708):
+def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
+                       max_dim=None, max_restarts=20, seed=20180708, progress=None):
     """Eigenpairs of largest |theta| of a self-adjoint, J-commuting operator.
 
     Parameters
@@ -88,8 +87,8 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
         range of OP (the basis starts there).
     n : int
         Complex dimension (even: two complex unknowns per quaternion).
-    nev : int
-        Number of quaternionic eigenpairs wanted (2 nev complex ones).
+    k : int
+        Number of quaternionic eigenpairs wanted (2 k complex ones).
     block : int
         Quaternionic vectors per Lanczos block; eigenvalues of a larger
         quaternionic multiplicity than ``block`` may be missed.
@@ -101,13 +100,26 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
         gap to the rest of the spectrum, so 1e-6 gives eigenvalues to about
         1e-12 relative where that gap is of the order of the value.
     max_dim : int, optional
-        Largest basis (complex columns) before giving up.
+        Largest basis (complex columns). Default: 8 times the wanted
+        columns (at least 400 more than them), less where V and B V would
+        exceed 768 MiB, but never less than twice the wanted columns plus
+        six blocks. A full basis is thick-restarted (Wu and Simon 2000):
+        it keeps the wanted Ritz vectors and one block more, J-closed, and
+        the last block; below the default only meshes of some 50,000
+        vertices and more restart.
+    max_restarts : int
+        Restarts before giving up (0: give up when the basis is full).
+    seed : int
+        Seed of the random start block.
+    progress : callable, optional
+        ``progress(converged, k)`` with the number of converged quaternionic
+        eigenpairs, whenever convergence is checked.
 
     Returns
     -------
-    theta : (2 nev,) float array
+    theta : (2 k,) float array
         Ritz values of largest magnitude, both copies of each.
-    X : (n, 2 nev) complex array
+    X : (n, 2 k) complex array
         B-orthonormal Ritz vectors.
     applications : int
         How many vectors OP was applied to (one per quaternionic dimension).
@@ -115,19 +127,24 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
     Raises
     ------
     ConvergenceError
-        If the wanted eigenpairs do not converge within ``max_dim``.
+        If the wanted eigenpairs do not converge within ``max_restarts``
+        restarts; its ``values`` and ``vectors`` (n, p) are the Ritz pairs
+        that did.
     """
-    want = 2 * nev
-    if max_dim is None:
-        max_dim = max(8 * want, want + 400)
+    want = 2 * k
     b = int(block)
+    if max_dim is None:
+        fits = _BASIS_BYTES // (2 * 16 * n)
+        max_dim = max(min(max(8 * want, want + 400), fits), 2 * want + 12 * b)
     max_dim = int(min(max_dim, n - 2 * b))
     if want > max_dim:
-        raise ValueError(f"{nev} quaternionic eigenpairs do not fit in dimension {n}")
+        raise ValueError(f"{k} quaternionic eigenpairs do not fit in dimension {n}")
     rng = np.random.default_rng(seed)
-    # basis vectors are rows, so that every slice of the basis is contiguous
+    # basis vectors are rows, so that every slice of the basis is contiguous;
+    # B V is kept beside V: B-inner products taken as (B v)^H u stay accurate
+    # where B is ill-conditioned and u large, those taken as v^H (B u) do not
     V = np.empty((max_dim + 2 * b, n), dtype=complex)
-    BV = np.empty_like(V)            # B V, so that projections need no B
+    BV = np.empty_like(V)
     H = np.zeros((max_dim + 2 * b,) * 2, dtype=complex)
 
     def project(U, BU, lo, hi):
@@ -164,10 +181,51 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
         BV[m + 1:cols:2] = J(BV[m:cols:2].T).T
         return cols
 
+    def restart(m, m_new):
+        """Thick restart: the wanted Ritz vectors of V[:m] and one block more
+        (whole clusters, in J-pairs) become the first rows, the residual block
+        V[m:m_new] follows; returns the new m and m_new."""
+        theta, Y = np.linalg.eigh(0.5 * (H[:m, :m] + H[:m, :m].conj().T))
+        order = np.lexsort((theta, -np.abs(theta)))
+        p = want + 2 * b
+        while p < m and abs(theta[order[p]] - theta[order[p - 1]]) <= 1e-10 * abs(theta).max():
+            p += 1                              # keep clusters whole
+        # an orthonormal basis (y, J y, ...) of the kept span, in coefficients
+        paired = []
+        for y in Y[:, order[:p]].T:
+            if paired:
+                P = np.array(paired).T
+                y = y - P @ (P.conj().T @ y)
+            if np.linalg.norm(y) > 0.5:
+                y = y / np.linalg.norm(y)
+                paired += [y, _partner_coefficients(y)]
+        Yp = np.array(paired).T
+        p = Yp.shape[1]
+        r = m_new - m
+        coupling = H[m:m_new, :m] @ Yp
+        small = Yp.conj().T @ (0.5 * (H[:m, :m] + H[:m, :m].conj().T)) @ Yp
+        for lo_col in range(0, n, 8192):        # rotate in place, a slab at a time
+            cols = slice(lo_col, lo_col + 8192)
+            V[:p, cols] = Yp.T @ V[:m, cols]
+            BV[:p, cols] = Yp.T @ BV[:m, cols]
+        V[p:p + r], BV[p:p + r] = V[m:m_new], BV[m:m_new]
+        H[:m_new, :m_new] = 0.0
+        H[:p, :p] = small
+        H[p:p + r, :p] = coupling
+        H[:p, p:p + r] = coupling.conj().T
+        return p, p + r
+
+    def ritz(m, m_new, lo, hi):
+        """Wanted Ritz values, their coefficients and whether they converged."""
+        theta, Y = np.linalg.eigh(0.5 * (H[:m, :m] + H[:m, :m].conj().T))
+        order = np.argsort(-np.abs(theta), kind="stable")[:want]
+        resid = np.linalg.norm(H[m:m_new, lo:hi] @ Y[lo:hi, order], axis=0)
+        return theta[order], Y[:, order], resid <= tol * np.abs(theta[order])
+
     # start inside the range of OP, where B is definite even if singular
     start = apply_op(rng.standard_normal((n, b)) + 1j * rng.standard_normal((n, b)))
     m = extend(start, apply_inner(start), 0)
-    lo, applications = 0, b
+    lo, applications, restarts = 0, b, 0
     next_check = want + 2 * b
     while True:
         hi = m
@@ -196,75 +254,28 @@ def quaternionic_eigsh(apply_op, apply_inner, n, nev, *, block=4, tol=1e-6,
         # Rayleigh-Ritz on V[:m] (the residual lives in the new block),
         # every time the basis has grown by a tenth
         if m >= next_check:
-            theta, Y = np.linalg.eigh(0.5 * (H[:m, :m] + H[:m, :m].conj().T))
-            order = np.argsort(-np.abs(theta), kind="stable")[:want]
-            resid = np.linalg.norm(H[m:m_new, lo:hi] @ Y[lo:hi, order], axis=0)
-            if np.all(resid <= tol * np.abs(theta[order])):
-                return theta[order], V[:m].T @ Y[:, order], applications
+            theta, Y, converged = ritz(m, m_new, lo, hi)
+            if progress is not None:
+                progress(int(converged.sum()) // 2, k)
+            if np.all(converged):
+                return theta, V[:m].T @ Y, applications
             next_check = m + max(2 * b, m // 10)
         if m_new + 2 * b > V.shape[0]:
-            raise ConvergenceError(f"no convergence of {nev} quaternionic eigenpairs "
-                                   f"within a basis of {m_new} complex vectors")
+            if restarts == max_restarts or want + 6 * b > max_dim:
+                theta, Y, converged = ritz(m, m_new, lo, hi)
+                raise ConvergenceError(f"no convergence of {k} quaternionic eigenpairs "
+                                       f"within a basis of {m_new} complex vectors and "
+                                       f"{restarts} restarts",
+                                       theta[converged], V[:m].T @ Y[:, converged])
+            m, m_new = restart(m, m_new)
+            restarts += 1
+            next_check = m_new
         lo, m = m, m_new
 
 
-def _quaternion_graph(matrix):
-    """The (n/2, n/2) pattern of the quaternion blocks of a complex-form matrix
-    (canonical CSR: sorted, no duplicates)."""
-    coo = matrix.tocoo()
-    n = matrix.shape[0] // 2
-    return sp.coo_matrix((np.ones(coo.nnz), (coo.row // 2, coo.col // 2)),
-                         shape=(n, n)).tocsr()
-
-
-def _digest(*arrays):
-    """A key for the exact content of some arrays."""
-    h = hashlib.blake2b(digest_size=16)
-    for a in arrays:
-        h.update(np.ascontiguousarray(a).view(np.uint8))
-        h.update(str(a.shape).encode())
-    return h.hexdigest()
-
-
-class FactorCache:
-    """Orderings and factorisations kept between calls of :func:`eigenpairs`.
-
-    A matrix with the sparsity pattern of an earlier one reuses its
-    nested-dissection ordering; the very same matrix (same pattern, same
-    values) reuses its factorisation, so that repeated solves with one
-    operator (several k, several right-hand sides) factorise it once. Only
-    the most recent factorisation is kept (they are large).
-    """
-
-    def __init__(self):
-        self._orderings = {}
-        self._factor = (None, None)
-
-    def ordering(self, matrix, points):
-        """The nested-dissection order of the quaternion graph of a
-        complex-form ``matrix``, expanded to its 2x2 blocks (which it keeps
-        together, so that J commutes with the permutation). Keyed on that
-        graph, which exact cancellations in a block do not change."""
-        graph = _quaternion_graph(matrix)
-        key = _digest(graph.indptr, graph.indices)
-        if key not in self._orderings:
-            order = nested_dissection(graph, points)
-            self._orderings[key] = (2 * order[:, None] + np.arange(2)).ravel()
-        return self._orderings[key]
-
-    def factor(self, matrix, definite):
-        """A SuperLU factorisation of the (already renumbered) CSR ``matrix``."""
-        key = (_digest(matrix.indptr, matrix.indices, matrix.data), definite)
-        if self._factor[0] != key:
-            self._factor = (key, sla.splu(matrix.tocsc(), permc_spec="NATURAL",
-                                          diag_pivot_thresh=0.0 if definite else 0.1,
-                                          options=dict(SymmetricMode=True)))
-        return self._factor[1]
-
-
-def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
-               regulariser=None, cache=None, dense=False):
-    """nev quaternionic eigenpairs of the pencil ``Aop x = t Bop x``.
+def eigenpairs(Aop, Bop, k, what, sigma=None, definite_shift=False, regulariser=None,
+               cache=None, progress=None, dense=False):
+    """k quaternionic eigenpairs of the pencil ``Aop x = t Bop x``.
 
     Parameters
     ----------
@@ -272,74 +283,91 @@ def eigenpairs(Aop, Bop, nev, what, points, sigma=None, definite_shift=False,
         Complex forms (:mod:`dirac.quaternion`) of quaternionic Hermitian
         matrices; Bop positive semi-definite. Vectors in their common kernel
         are never returned.
-    nev : int
-        Quaternionic eigenpairs wanted (2 nev complex ones).
+    k : int
+        Quaternionic eigenpairs wanted (2 k complex ones).
     what : str
         What is being solved, for the error message.
-    points : (n/2, d) float array
-        Positions of the quaternion unknowns (vertices or face centroids),
-        for the nested-dissection ordering of the factorisation.
     sigma : float, optional
         None: the t of largest magnitude (Bop, then definite, is
         factorised). s: the t nearest s, by shift-invert with ``Aop - s R``
         factorised.
     definite_shift : bool
-        ``Aop - s R`` is positive definite: factorise it without pivoting.
+        ``Aop - s R`` is positive definite: factorise it without pivoting
+        (with the backend of :mod:`dirac.linalg`); otherwise SuperLU with
+        diagonal pivoting.
     regulariser : (n, n) sparse matrix, optional
         R above (default Bop); a positive definite one where Bop is singular.
     cache : FactorCache, optional
-        Keeps the ordering and the factorisation for later calls.
+        Keeps the factorisation for later calls with the same matrix.
+    progress : callable, optional
+        ``progress(converged, k)``, called with the number of converged
+        quaternionic eigenpairs whenever convergence is checked.
     dense : bool
         Solve with dense LAPACK whatever the size (it is used anyway below
         600 complex unknowns); for a large share of the eigenpairs.
 
     Returns
     -------
-    t : (2 nev,) float array
+    t : (2 k,) float array
         Both complex copies of each eigenvalue.
-    X : (n, 2 nev) complex array
+    X : (n, 2 k) complex array
         Bop-orthonormal eigenvectors.
 
     Raises
     ------
     ConvergenceError
+        With the converged eigenvalues t and their vectors (n, p) as
+        ``values`` and ``vectors``.
     """
     n = Aop.shape[0]
-    if dense or n <= _DENSE_LIMIT:
-        if sigma is None:
-            t, X = sla_dense.eigh(Aop.toarray(), Bop.toarray())
-            keep = np.argsort(-np.abs(t), kind="stable")[:2 * nev]
-            return t[keep], X[:, keep]
-        # dense shift-invert keeps semi-definite Bop out of LAPACK's way:
-        # OP = (Aop - s R)^-1 Bop is Bop-self-adjoint, and Bop is definite on
-        # its range
-        R = Bop if regulariser is None else regulariser
-        Bd = Bop.toarray()
-        OP = np.linalg.solve((Aop - sigma * R).toarray(), Bd)
-        theta, X = rayleigh_ritz(Bd @ OP, Bd, np.linalg.qr(OP)[0], cutoff=1e-12)
-        keep = np.argsort(-np.abs(theta), kind="stable")[:2 * nev]
-        return sigma + 1.0 / theta[keep], X[:, keep]
+    with single_threaded():
+        if n > _DENSE_LIMIT and not dense:
+            return _sparse_eigenpairs(Aop, Bop, k, what, sigma, definite_shift, regulariser,
+                                      cache, progress)
+        t, X = _dense_eigenpairs(Aop, Bop, k, sigma, regulariser)
+    if progress is not None:
+        progress(k, k)
+    return t, X
+
+
+def _dense_eigenpairs(Aop, Bop, k, sigma, regulariser):
+    """:func:`eigenpairs` by dense LAPACK, for small pencils."""
+    if sigma is None:
+        t, X = sla_dense.eigh(Aop.toarray(), Bop.toarray())
+        keep = np.argsort(-np.abs(t), kind="stable")[:2 * k]
+        return t[keep], X[:, keep]
+    # dense shift-invert keeps semi-definite Bop out of LAPACK's way:
+    # OP = (Aop - s R)^-1 Bop is Bop-self-adjoint, and Bop is definite on
+    # its range
+    R = Bop if regulariser is None else regulariser
+    Bd = Bop.toarray()
+    OP = np.linalg.solve((Aop - sigma * R).toarray(), Bd)
+    theta, X = rayleigh_ritz(Bd @ OP, Bd, np.linalg.qr(OP)[0], cutoff=1e-12)
+    keep = np.argsort(-np.abs(theta), kind="stable")[:2 * k]
+    return sigma + 1.0 / theta[keep], X[:, keep]
+
+
+def _sparse_eigenpairs(Aop, Bop, k, what, sigma, definite_shift, regulariser, cache,
+                       progress):
+    """:func:`eigenpairs` by the block Lanczos on a factorised pencil."""
+    n = Aop.shape[0]
+    Aop, Bop = (sp.csr_matrix(X, dtype=complex) for X in (Aop, Bop))
     if sigma is None:
         factored, definite = Bop, True
     else:
         R = Bop if regulariser is None else regulariser
         factored, definite = Aop - sigma * R, definite_shift
-    # the whole problem is renumbered once, so that the solves need no
-    # permutation; symmetric, so that no pivoting is needed where definite
-    cache = FactorCache() if cache is None else cache
-    p = cache.ordering(factored, points)
-    Aop, Bop, factored = (X.tocsr()[p][:, p].astype(complex) for X in (Aop, Bop, factored))
-    lu = cache.factor(factored, definite)
+    factor = (FactorCache() if cache is None else cache).factor(factored, definite)
     right = Aop if sigma is None else Bop
-    op = lambda X: lu.solve(right @ X)         # noqa: E731
+    op = lambda X: factor.solve(right @ X)         # noqa: E731
     try:
-        theta, X, _ = quaternionic_eigsh(op, Bop.__matmul__, n, nev)
+        theta, X, _ = quaternionic_eigsh(op, Bop.__matmul__, n, k, progress=progress)
     except ConvergenceError as err:
+        values = err.values if sigma is None else sigma + 1.0 / err.values
         raise ConvergenceError(
             f"the eigensolver did not converge for {what} ({n // 2} quaternion "
-            f"unknowns, {nev} eigenpairs): {err}. Try a smaller k, the other "
-            "method, or a better-conditioned mesh.") from None
-    X = X[np.argsort(p)]                        # back to the given numbering
+            f"unknowns, {k} eigenpairs): {err}. Try a smaller k, the other "
+            "method, or a better-conditioned mesh.", values, err.vectors) from None
     return (theta if sigma is None else sigma + 1.0 / theta), X
 
 
@@ -350,12 +378,15 @@ def rayleigh_ritz(Aop, Bop, Z, cutoff=1e-10):
     Gram matrix, leaving out the directions whose Gram eigenvalue is below
     ``cutoff`` times the largest (dependent columns, or the kernel of a
     semi-definite Bop). Returns the Ritz values (ascending) and the
-    Bop-orthonormal Ritz vectors (n, rank).
+    Bop-orthonormal Ritz vectors (n, rank). One BLAS thread, as in
+    :func:`eigenpairs`: with two, this step took 5.1 s instead of 0.9 s on
+    bunny_fine (k = 50) on the project's busy 2-core machine.
     """
-    G = Z.conj().T @ (Bop @ Z)
-    g, U = np.linalg.eigh(0.5 * (G + G.conj().T))
-    keep = g > cutoff * g.max()
-    basis = Z @ (U[:, keep] / np.sqrt(g[keep]))
-    T = basis.conj().T @ (Aop @ basis)
-    t, Y = np.linalg.eigh(0.5 * (T + T.conj().T))
-    return t, basis @ Y
+    with single_threaded():
+        G = Z.conj().T @ (Bop @ Z)
+        g, U = np.linalg.eigh(0.5 * (G + G.conj().T))
+        keep = g > cutoff * g.max()
+        basis = Z @ (U[:, keep] / np.sqrt(g[keep]))
+        T = basis.conj().T @ (Aop @ basis)
+        t, Y = np.linalg.eigh(0.5 * (T + T.conj().T))
+        return t, basis @ Y

@@ -15,6 +15,7 @@ from tqdm.auto import tqdm
 
 from . import quaternion as Q
 from .checks import check_int, check_mesh
+from .quality import check_surface
 from .spectra import DiracProblem
 from .spin import _transform
 
@@ -41,7 +42,7 @@ def _check_immersable(mesh):
 
 # ----------------------------------------------------------------------
 # Dirac immersions and fairing (Sec. 5.3)
-def _positive_eigenpair(problem, k):
+def _positive_eigenpair(problem, k, progress=False):
     """Eigenvalue and face eigenfunction of the k-th smallest positive
     eigenvalue of the intrinsic operator, counted with multiplicity."""
     limit = problem.max_k
@@ -51,7 +52,7 @@ def _positive_eigenpair(problem, k):
                          f"at best), got {k}")
     wanted = min(2 * k, limit)
     while True:
-        s = problem.spectrum(wanted)
+        s = problem.spectrum(wanted, progress=progress)
         positive = np.flatnonzero(s.values > 0)
         if positive.size >= k:
             p = positive[k - 1]
@@ -62,14 +63,15 @@ def _positive_eigenpair(problem, k):
         wanted = min(2 * wanted, limit)
 
 
-def _immersion(mesh, k, method, averaging, ill_posed):
+def _immersion(mesh, k, method, averaging, ill_posed, progress=False):
     problem = DiracProblem(mesh, operator="intrinsic", method=method, averaging=averaging,
                            ill_posed=ill_posed)
-    value, phi = _positive_eigenpair(problem, k)
+    value, phi = _positive_eigenpair(problem, k, progress)
     return replace(_transform(mesh, phi, "intrinsic"), eigenvalue=value)
 
 
-def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="warn"):
+def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="warn",
+                    progress=False):
     """The k-th Dirac immersion (Sec. 5.3, Figs. 8, 9, 11).
 
     The spin transformation (Eq. 21) by the eigenfunction of the k-th
@@ -96,6 +98,8 @@ def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="wa
         code, plain for the extrinsic one).
     ill_posed : {"warn", "ignore", "raise"}
         As in :class:`dirac.DiracProblem`.
+    progress : bool
+        Show the eigensolver's progress (:meth:`dirac.DiracProblem.spectrum`).
 
     Returns
     -------
@@ -109,10 +113,17 @@ def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="wa
         For meshes that are not simply connected (several components, a
         torus, an annulus), saying why, or if the transformation
         degenerates faces.
+
+    Warns
+    -----
+    dirac.quality.DegenerateSurfaceWarning
+        If the result is crumpled (:func:`dirac.quality.check_surface`).
     """
     k = check_int("k", k, 1)
     _check_immersable(mesh)
-    return _immersion(mesh, k, method, averaging, ill_posed)
+    result = _immersion(mesh, k, method, averaging, ill_posed, progress)
+    check_surface(mesh, result).warn(stacklevel=2)
+    return result
 
 
 def fair(mesh, iterations, *, method="auto", averaging="auto", ill_posed="warn",
@@ -145,6 +156,7 @@ def fair(mesh, iterations, *, method="auto", averaging="auto", ill_posed="warn",
     meshes = [mesh]
     for _ in tqdm(range(iterations), desc="fast fairing", disable=not progress):
         meshes.append(_immersion(meshes[-1], 1, method, averaging, ill_posed).mesh)
+    check_surface(mesh, meshes[-1]).warn(stacklevel=2)
     return meshes
 
 

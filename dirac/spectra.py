@@ -30,10 +30,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
+from tqdm.auto import tqdm
 
 from . import quaternion as Q
 from .checks import check_array, check_choice, check_mesh, check_spin_operator
-from .eigensolver import ConvergenceError, FactorCache, J, eigenpairs, rayleigh_ritz
+from .eigensolver import ConvergenceError, J, eigenpairs, rayleigh_ritz
+from .linalg import FactorCache
 from .operators import averaging_matrix, dirac_operator, intrinsic_dirac, mass_matrix
 from .spin import _transform as _spin_transform
 
@@ -372,7 +374,7 @@ class DiracProblem:
 
     def __init__(self, mesh, *, operator="intrinsic", method="auto", averaging="auto",
                  ill_posed="warn"):
-        check_mesh(mesh)
+        check_mesh(mesh, interior_edges=True)
         method = resolve_method(mesh, method)
         averaging = resolve_averaging(operator, averaging)
         check_choice("ill_posed", ill_posed, ILL_POSED)
@@ -406,12 +408,10 @@ class DiracProblem:
             # its lumped form is positive definite and regularises safely
             self._N_lumped = sp.diags(np.asarray(abs(self._N).sum(axis=1)).ravel()).tocsr()
             self._labels = mesh.vertex_components
-            self._points = mesh.vertices
         else:
             self._A = sp.identity(2 * mesh.n_faces, format="csr")
             self._N = self._N_lumped = self._M.tocsr()
             self._labels = mesh.face_components
-            self._points = mesh.face_centroids
         self._cache = FactorCache()
 
     def __repr__(self):
@@ -478,8 +478,7 @@ class DiracProblem:
         while True:
             batch = min(batch, limit)
             s, Y = eigenpairs(L, self._M, batch, "the kernel of the face problem",
-                              self._points, sigma=-shift, definite_shift=True,
-                              cache=self._cache)
+                              sigma=-shift, definite_shift=True, cache=self._cache)
             Y = Y[:, s <= 1e-12 * scale]
             if Y.shape[1] < 2 * batch or batch == limit:
                 break
@@ -496,7 +495,7 @@ class DiracProblem:
         return Q.from_complex(X.T), Q.from_complex((self._A @ X).T)
 
     # ------------------------------------------------------------------
-    def spectrum(self, k, *, rho=None):
+    def spectrum(self, k, *, rho=None, progress=False):
         """The k eigenvalues of smallest magnitude (Eq. 26 or Eq. 25).
 
         Parameters
@@ -506,6 +505,9 @@ class DiracProblem:
             quaternionic multiplicity).
         rho : (m,) float array, optional
             Integrated curvature (units of length): ``D~ = D - diag(rho)``.
+        progress : bool
+            Show a tqdm bar of the converged eigenpairs while the eigensolver
+            runs (the long part on large meshes).
 
         Returns
         -------
@@ -556,11 +558,18 @@ class DiracProblem:
         need = k - kernel.shape[1] // 2
         X = np.zeros((L.shape[0], 0), dtype=complex)
         count = need + 2       # a margin, so that no cluster is cut at the boundary
+        bar = tqdm(total=need, desc="eigenpairs", unit="pair", disable=not progress or need <= 0,
+                   leave=False)
+
+        def report(converged, wanted):
+            bar.total = wanted
+            bar.update(max(min(converged, wanted) - bar.n, 0))
+
         while need > 0:
             count = min(count, L.shape[0] // 2 - 1)
             mu, X = eigenpairs(R, Lreg, count,
                                f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
-                               self._points, cache=self._cache,
+                               cache=self._cache, progress=report,
                                dense=8 * count >= L.shape[0] and L.shape[0] <= DENSE_MAX)
             # drop vectors whose face values vanish (A x ~ 0, e.g. the
             # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
@@ -572,6 +581,7 @@ class DiracProblem:
                 X = X[:, good]
                 break
             count += need + (~good).sum() // 2
+        bar.close()
         X = np.concatenate([X, harmonic], axis=1)
         lam = np.zeros(0)
         if X.shape[1]:
@@ -629,8 +639,8 @@ class DiracProblem:
         B = self._B(rho)
         L = (B.conj().T @ B).tocsr()
         delta = 1e-8 * L.diagonal().real.sum() / self._N.diagonal().real.sum()
-        sig, X = eigenpairs(L, self._N, 1, "the singular problem (Eq. 27)", self._points,
-                            sigma=-delta, definite_shift=True, regulariser=self._N_lumped,
+        sig, X = eigenpairs(L, self._N, 1, "the singular problem (Eq. 27)", sigma=-delta,
+                            definite_shift=True, regulariser=self._N_lumped,
                             cache=self._cache)
         x = X[:, np.argmin(sig)][:, None]
         phi_x, phi_f = self.quaternions(x)
@@ -667,19 +677,20 @@ class DiracProblem:
 
 
 def spectrum(mesh, k, *, rho=None, operator="intrinsic", method="auto", averaging="auto",
-             ill_posed="warn"):
+             ill_posed="warn", progress=False):
     """The k eigenvalues of smallest magnitude of a Dirac operator.
 
     ``DiracProblem(mesh, operator=..., method=..., averaging=...,
-    ill_posed=...).spectrum(k, rho=rho)``: see :class:`DiracProblem` for the
-    options and :meth:`DiracProblem.spectrum` for the solve.
+    ill_posed=...).spectrum(k, rho=rho, progress=progress)``: see
+    :class:`DiracProblem` for the options and :meth:`DiracProblem.spectrum`
+    for the solve.
 
     Returns
     -------
     Spectrum
     """
     return DiracProblem(mesh, operator=operator, method=method, averaging=averaging,
-                        ill_posed=ill_posed).spectrum(k, rho=rho)
+                        ill_posed=ill_posed).spectrum(k, rho=rho, progress=progress)
 
 
 def solve_spin(mesh, rho, *, operator="intrinsic", method="auto", averaging="auto",

@@ -22,7 +22,7 @@ from packaging.utils import canonicalize_name
 from packaging.version import Version
 
 import dirac
-from dirac import eigensolver
+from dirac import linalg
 from dirac.repro import environment as env_module
 from dirac.repro.environment import environment, environment_table
 
@@ -263,14 +263,15 @@ def test_environment_records_the_versions_in_use():
             import threadpoolctl  # noqa: F401
     else:
         assert loaded and all(isinstance(pool["num_threads"], int) for pool in loaded)
-    assert record["solver_backend"] == getattr(eigensolver, "BACKEND", "superlu")
+    assert record["solver_backend"] == linalg.backend()
 
 
-def test_solver_backend_is_read_from_the_eigensolver(monkeypatch):
-    monkeypatch.setattr(eigensolver, "BACKEND", "cholmod", raising=False)
-    assert environment()["solver_backend"] == "cholmod"
-    monkeypatch.delattr(eigensolver, "BACKEND")
+def test_solver_backend_follows_dirac_solver(monkeypatch):
+    monkeypatch.setenv("DIRAC_SOLVER", "superlu")
     assert environment()["solver_backend"] == "superlu"
+    if linalg.cholmod_available():
+        monkeypatch.setenv("DIRAC_SOLVER", "cholmod")
+        assert environment()["solver_backend"] == "cholmod"
 
 
 def _git(*args, cwd):
