@@ -33,7 +33,7 @@ import scipy.sparse as sp
 from . import quaternion as Q
 from .checks import check_int, check_mesh, check_phi
 from .curvature import mean_curvature
-from .eigensolver import FactorCache
+from .linalg import factorize
 from .operators import extrinsic_dirac, hyperedges
 from .spectra import DiracProblem
 from .spin import _transform
@@ -119,8 +119,8 @@ def _smoothest_solution(mesh, constrained):
     mean 1 (the system is quaternionic). L vanishes on constants, so it is
     regularised by 1e-12 of its scale times M (which also favours constants),
     for the minimal nets whose constant phi = 1 solves Eq. 31 exactly; the
-    saddle-point matrix is factorised with pivoting, in nested-dissection
-    order of the faces.
+    saddle-point matrix is factorised with pivoting
+    (:func:`dirac.linalg.factorize`, in its fill-reducing order).
     """
     m = mesh.n_faces
     i, j = mesh.dual_faces.T
@@ -138,18 +138,15 @@ def _smoothest_solution(mesh, constrained):
     EC = E[rows]
     K = sp.bmat([[L, EC.conj().T], [EC, None]], format="csr").astype(complex)
     rhs = np.concatenate([mass * np.tile([1.0, 0.0], m), np.zeros(rows.size)])
-    # K with -eps on its zero block is quasi-definite: factorised without
-    # pivoting in any symmetric order; iterative refinement then solves K
+    # K with -eps on its zero block is quasi-definite (stable to factorise in
+    # any symmetric order); iterative refinement then solves K itself
     eps = _EPS * abs(EC).power(2).sum() / rows.size / (degree.sum() / m)
     shift = sp.diags(np.concatenate([np.zeros(2 * m), np.full(rows.size, -eps)]))
-    cache = FactorCache()
-    order = cache.ordering(K, np.vstack([mesh.face_centroids,
-                                         mesh.face_centroids[constrained]]))
-    lu = cache.factor((K + shift).tocsr()[order][:, order], definite=True)
+    factor = factorize(K + shift, definite=False)
     x = np.zeros(K.shape[0], dtype=complex)
     r, previous = rhs, np.inf
     for _ in range(_REFINEMENTS):
-        x[order] += lu.solve(r[order])
+        x += factor.solve(r)
         r = rhs - K @ x
         size = np.linalg.norm(r)
         if size <= 1e-15 * np.linalg.norm(rhs) or size >= previous:
