@@ -11,18 +11,28 @@
 * :func:`mesh_quality`: the numbers that say whether a mesh can carry a
   claim about its Willmore energy (a handful of near-folded faces can hold
   most of it), and :func:`flipped_faces`, the faces a map folds over.
+* Shape measures that a handful of near-folded faces cannot dominate, for
+  claims such as "the first Dirac immersions of different humans are alike"
+  (Fig. 8), between meshes without a common connectivity:
+  :func:`trimmed_willmore_energy` (W without its largest 1 % of faces),
+  :func:`principal_axis_ratios` (the proportions of the surface) and
+  :func:`procrustes_distance` (how far two surfaces are apart after the best
+  similarity, without a vertex correspondence).
 """
 
+import itertools
 from typing import NamedTuple
 
+import igl
 import numpy as np
 
-from .checks import check_array, check_mesh, check_same_faces
+from .checks import check_array, check_int, check_mesh, check_same_faces
 from .curvature import mean_curvature
 from .mesh import Mesh
 
 __all__ = ["quasi_conformal_error", "mean_quasi_conformal_error", "flipped_faces",
-           "Alignment", "align", "weighted_correlation", "mesh_quality"]
+           "Alignment", "align", "weighted_correlation", "mesh_quality",
+           "trimmed_willmore_energy", "principal_axis_ratios", "procrustes_distance"]
 
 
 class Alignment(NamedTuple):
@@ -160,13 +170,21 @@ def align(mesh_a, mesh_b):
     A = check_array("mesh_a", mesh_a.vertices if isinstance(mesh_a, Mesh) else mesh_a,
                     (B.shape[0], 3), what="the same number of vertices as mesh_b")
     a, b = A - A.mean(axis=0), B - B.mean(axis=0)
-    U, S, Wt = np.linalg.svd(b.T @ a)
-    d = np.array([1.0, 1.0, np.sign(np.linalg.det(U @ Wt))])
-    R = (U * d) @ Wt
-    scale = np.sum(S * d) / np.sum(a * a)
+    R, S = _rotation(a, b)
+    scale = np.sum(S) / np.sum(a * a)
     V = scale * a @ R.T + B.mean(axis=0)
     error = np.sqrt(np.mean(np.sum((V - B) ** 2, axis=1))) / np.linalg.norm(np.ptp(B, axis=0))
     return Alignment(V, float(error))
+
+
+def _rotation(a, b):
+    """The proper rotation R minimising ``sum_v |R a_v - b_v|^2`` for centred
+    (n, 3) point sets a, b (Kabsch, Umeyama 1991), and the singular values of
+    ``b^T a`` with the sign that makes R proper (their sum is
+    ``sum_v <R a_v, b_v>``)."""
+    U, S, Wt = np.linalg.svd(b.T @ a)
+    d = np.array([1.0, 1.0, np.sign(np.linalg.det(U @ Wt))])
+    return (U * d) @ Wt, S * d
 
 
 def weighted_correlation(x, y, weights=None, *, rank=False):
@@ -256,3 +274,180 @@ def mesh_quality(mesh):
             "max_bending_deg": float(np.degrees(bending.max())) if bending.size else 0.0,
             "willmore": total,
             "top1pct_willmore_share": float(top.sum() / total) if total > 0 else 0.0}
+
+
+# ----------------------------------------------------------------------
+# shape measures without a correspondence (Fig. 8)
+TRIMMED_FRACTION = 0.01
+"""Share of the faces :func:`trimmed_willmore_energy` leaves out by default,
+the same 1 % as ``top1pct_willmore_share`` of :func:`mesh_quality`."""
+
+
+def trimmed_willmore_energy(mesh, fraction=TRIMMED_FRACTION):
+    """Willmore energy (Eq. 11) without the faces that carry the most of it.
+
+    ``W = sum_i H_i^2 / A_i`` over all faces but the ``ceil(fraction * m)``
+    (at least one, if fraction > 0) with the largest ``H_i^2 / A_i``. A few
+    near-folded faces, of a defective input or of the tiny parts of a spin
+    transformation, can hold most of W (:func:`mesh_quality`); this measure
+    says what the rest of the surface carries. ``1 - trimmed / W`` is the
+    ``top1pct_willmore_share`` of :func:`mesh_quality` for the default
+    fraction.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    fraction : float in [0, 1)
+        Share of the faces left out (0 gives W itself).
+
+    Returns
+    -------
+    float
+        Dimensionless (W is scale invariant; 4 pi for a round sphere).
+    """
+    check_mesh(mesh)
+    if (isinstance(fraction, bool) or not isinstance(fraction, (int, float, np.floating))
+            or not 0 <= fraction < 1):
+        raise ValueError(f"fraction must be a number in [0, 1), got {fraction!r}")
+    w = np.sort(mean_curvature(mesh) ** 2 / mesh.face_areas)
+    dropped = int(np.ceil(fraction * w.size))
+    return float(w[:w.size - dropped].sum())
+
+
+def _surface_moments(mesh):
+    """Area, area centroid (3,) and second moment about it (3, 3) of the
+    surface, ``int x x^T dA``: exact for the (fan) triangles,
+    ``A/12 (a a^T + b b^T + c c^T + s s^T)`` with ``s = a + b + c``."""
+    T = mesh.triangles
+    a, b, c = (mesh.vertices[T[:, i]] for i in range(3))
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    total = float(area.sum())
+    centroid = area @ (a + b + c) / (3.0 * total)
+    a, b, c = a - centroid, b - centroid, c - centroid
+    corners = np.stack([a, b, c, a + b + c])                      # (4, T, 3)
+    second = np.einsum("t,cti,ctj->ij", area, corners, corners) / 12.0
+    return total, centroid, second
+
+
+def principal_axis_ratios(mesh):
+    """The proportions of a surface: ratios of its principal radii of gyration.
+
+    With ``mu_1 >= mu_2 >= mu_3`` the eigenvalues of the surface's second
+    moment about its area centroid (``int (x - c)(x - c)^T dA``, exact for
+    triangles; polygons by their fan triangles), the ratios
+    ``sqrt(mu_2 / mu_1)`` and ``sqrt(mu_3 / mu_1)``: 1 and 1 for a round
+    sphere, 1/2 and 0 for a flat 2 x 1 rectangle. Invariant under
+    similarities and insensitive to the meshing (the surface, not its
+    vertices, is weighted), so meshes of different connectivity compare.
+
+    Parameters
+    ----------
+    mesh : Mesh
+
+    Returns
+    -------
+    (2,) float array, in [0, 1], non-increasing.
+    """
+    check_mesh(mesh)
+    mu = np.linalg.eigvalsh(_surface_moments(mesh)[2])[::-1]
+    return np.sqrt(np.clip(mu[1:], 0.0, None) / mu[0])
+
+
+def _normalised_surface(mesh, samples):
+    """The surface centred at its area centroid and scaled to unit RMS
+    radius (``int |x - c|^2 dA = A``), as positions, triangles, a closest-point
+    tree and ``samples`` points spread over it by area: triangle centroids
+    at equal steps of the cumulative area (systematic sampling; a large
+    triangle may hold several)."""
+    area, centroid, second = _surface_moments(mesh)
+    V = np.ascontiguousarray((mesh.vertices - centroid) / np.sqrt(np.trace(second) / area))
+    T = np.ascontiguousarray(mesh.triangles, dtype=np.int64)
+    tree = igl.AABB()
+    tree.init(V, T)
+    cumulative = np.cumsum(0.5 * np.linalg.norm(np.cross(V[T[:, 1]] - V[T[:, 0]],
+                                                          V[T[:, 2]] - V[T[:, 0]]), axis=1))
+    picked = np.searchsorted(cumulative, (np.arange(samples) + 0.5) / samples * cumulative[-1])
+    points = V[T[np.minimum(picked, T.shape[0] - 1)]].mean(axis=1)
+    axes = np.linalg.eigh(second)[1][:, ::-1]
+    return V, T, tree, points, axes
+
+
+def _closest(surface, P):
+    """Squared distances and closest points of the surface to P (n, 3)."""
+    V, T, tree = surface[:3]
+    d2, _, C = tree.squared_distance(V, T, np.ascontiguousarray(P))
+    return d2, C
+
+
+def _icp(a, b, R, t, iterations, stride=1):
+    """Rigid ICP of surface a onto b, from x -> R x + t: each step pairs a's
+    samples (every ``stride``-th) with their closest points on b and b's
+    samples with their closest points on a, then fits the rotation and
+    translation of the pairs; it stops when a step gains less than a
+    relative 1e-6. Returns the symmetric RMS distance and the motion."""
+    Pa, Pb = a[3][::stride], b[3][::stride]
+    best = (np.inf, R, t)
+    for _ in range(iterations):
+        da, Cb = _closest(b, Pa @ R.T + t)             # a's samples, moved onto b
+        db, Ca = _closest(a, (Pb - t) @ R)             # b's samples, moved back onto a
+        distance = float(np.sqrt(0.5 * (da.mean() + db.mean())))
+        if distance >= best[0] * (1 - 1e-6):
+            break
+        best = (distance, R, t)
+        source, target = np.vstack([Pa, Ca]), np.vstack([Cb, Pb])
+        sc, tc = source.mean(axis=0), target.mean(axis=0)
+        R = _rotation(source - sc, target - tc)[0]
+        t = tc - R @ sc
+    return best
+
+
+_AXIS_MAPS = [M for M in (np.diag(s)[list(p)] for p in itertools.permutations(range(3))
+                          for s in itertools.product((1.0, -1.0), repeat=3))
+              if np.linalg.det(M) > 0]
+"""The 24 proper rotations that map the coordinate axes onto each other."""
+
+
+def procrustes_distance(mesh_a, mesh_b, *, samples=2000, iterations=50):
+    """How far apart two surfaces are after the best similarity, without a
+    vertex correspondence.
+
+    Both surfaces are centred at their area centroids and scaled to unit RMS
+    radius (``int |x - c|^2 dA = area``: the Procrustes "centroid size",
+    over the surface rather than the vertices). The distance is
+
+        ``d = min over rotations R and translations t of
+        sqrt((mean_a |R a + t - b(R a + t)|^2 + mean_b |...|^2) / 2)``,
+
+    the symmetric root-mean-square distance from each surface to the other
+    (b(x): the closest point of surface b to x, libigl's AABB tree), the
+    means over ``samples`` points spread over each surface by area. It is
+    found by iterative closest points started from the 24 rotations that
+    map one surface's principal axes onto the other's (every sign and
+    order), each taken four steps on a quarter of the samples, the three
+    best then to convergence on all of them: ICP finds a local minimum,
+    these starts its basins. For two meshes of
+    the same surface d is of the order of the meshing's deviation from it;
+    d is dimensionless (a fraction of the RMS radius) and symmetric up to
+    the sampling.
+
+    Parameters
+    ----------
+    mesh_a, mesh_b : Mesh
+        Any connectivity (different meshes, different numbers of vertices).
+    samples : int, >= 10
+        Points per surface (triangle centroids at equal steps of area).
+    iterations : int, >= 1
+        Largest number of ICP steps of the final refinements.
+
+    Returns
+    -------
+    float, >= 0.
+    """
+    check_mesh(mesh_a, "mesh_a")
+    check_mesh(mesh_b, "mesh_b")
+    samples = check_int("samples", samples, 10)
+    iterations = check_int("iterations", iterations, 1)
+    a, b = _normalised_surface(mesh_a, samples), _normalised_surface(mesh_b, samples)
+    starts = [_icp(a, b, b[4] @ M @ a[4].T, np.zeros(3), 4, stride=4) for M in _AXIS_MAPS]
+    starts.sort(key=lambda s: s[0])
+    return min(_icp(a, b, R, t, iterations)[0] for _, R, t in starts[:3])

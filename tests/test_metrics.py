@@ -1,20 +1,24 @@
 """Tests for dirac.metrics: quasi-conformal error, flipped faces, alignment,
-correlation, mesh quality."""
+correlation, mesh quality, shape measures without a correspondence."""
 
 import numpy as np
 import pytest
 
 from dirac import shapes
+from dirac.curvature import willmore_energy
 from dirac.mesh import Mesh
 from dirac.metrics import (
     align,
     flipped_faces,
     mean_quasi_conformal_error,
     mesh_quality,
+    principal_axis_ratios,
+    procrustes_distance,
     quasi_conformal_error,
+    trimmed_willmore_energy,
     weighted_correlation,
 )
-from helpers import axis_rotation, lumpy_sphere
+from helpers import axis_rotation, ellipsoid, lumpy_sphere
 
 R = axis_rotation([1.0, -2.0, 0.5], 0.7)
 
@@ -181,3 +185,90 @@ def test_mesh_quality():
     assert spiky["top1pct_willmore_share"] > 0.3 and spiky["max_bending_deg"] > 60
     quads = mesh_quality(shapes.uv_sphere(6, 12, quads=True))
     assert 0 < quads["min_angle_deg"] < 90
+
+
+# ----------------------------------------------------------------------
+# shape measures without a correspondence
+def test_trimmed_willmore_energy():
+    sphere = shapes.icosphere(3)
+    assert trimmed_willmore_energy(sphere, 0) == pytest.approx(willmore_energy(sphere))
+    V = sphere.vertices.copy()
+    V[0] *= 1.6                                   # one spike: W jumps, the rest does not
+    spiky = sphere.with_vertices(V)
+    assert willmore_energy(spiky) > 2.5 * willmore_energy(sphere)
+    assert trimmed_willmore_energy(spiky) == pytest.approx(trimmed_willmore_energy(sphere),
+                                                           rel=0.01)
+    for m in (sphere, spiky, shapes.uv_sphere(6, 12, quads=True)):  # mesh_quality's share
+        share = mesh_quality(m)["top1pct_willmore_share"]
+        assert trimmed_willmore_energy(m) == pytest.approx((1 - share) * willmore_energy(m))
+    # a fraction of the faces, rounded up: 20 faces, 5 % and 6 % both drop two
+    ico = shapes.icosphere(0)
+    each = willmore_energy(ico) / 20
+    assert trimmed_willmore_energy(ico, 0.05) == pytest.approx(19 * each)
+    assert trimmed_willmore_energy(ico, 0.06) == pytest.approx(18 * each)
+    for bad in (-0.1, 1.0, True, "1%"):
+        with pytest.raises(ValueError, match="fraction"):
+            trimmed_willmore_energy(sphere, bad)
+
+
+def test_principal_axis_ratios():
+    # a flat 2 x 1 rectangle, however triangulated and moved: exactly 1/2 and 0
+    x, y = np.meshgrid(np.linspace(0, 2, 7) ** 1.5 / np.sqrt(2), np.linspace(0, 1, 4))
+    V = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    F = [[7 * j + i, 7 * j + i + 1, 7 * j + i + 8] for j in range(3) for i in range(6)]
+    F += [[7 * j + i, 7 * j + i + 8, 7 * j + i + 7] for j in range(3) for i in range(6)]
+    rectangle = Mesh(V, F)
+    moved = rectangle.with_vertices(0.3 * V @ R.T + 5.0)
+    for m in (rectangle, moved):
+        assert np.allclose(principal_axis_ratios(m), [0.5, 0.0], atol=1e-7)
+    # the second moment is exact for triangles: a single one against the
+    # edge-midpoint rule, exact for quadratics (via the ratios' inputs)
+    tri = Mesh([[0.0, 0.0, 0.0], [3.0, 0.2, 0.0], [0.5, 1.0, 0.0]], [[0, 1, 2]])
+    mid = (tri.vertices + np.roll(tri.vertices, -1, axis=0)) / 2
+    c = tri.vertices.mean(axis=0)
+    second = (mid - c).T @ (mid - c) / 3                   # per unit area
+    mu = np.sort(np.linalg.eigvalsh(second))[::-1]
+    assert np.allclose(principal_axis_ratios(tri), np.sqrt(mu[1:] / mu[0]), atol=1e-7)
+    # icosahedral symmetry makes the moment isotropic; an ellipsoid's ratios
+    # do not depend on the meshing
+    assert np.allclose(principal_axis_ratios(shapes.icosphere(2)), 1.0)
+    stretch = [1.0, 1.3, 2.0]
+    a, b = shapes.icosphere(4), shapes.uv_sphere(48, 96)
+    ra = principal_axis_ratios(a.with_vertices(a.vertices * stretch))
+    rb = principal_axis_ratios(b.with_vertices(b.vertices * stretch))
+    assert ra[0] > ra[1] and np.allclose(ra, rb, atol=5e-3)
+    with pytest.raises(TypeError, match="dirac.Mesh"):
+        principal_axis_ratios(V)
+
+
+def test_procrustes_distance_is_similarity_invariant():
+    """Zero for a mesh and a scaled, rotated, translated copy of it, also for
+    rotations far from the identity (a quarter turn permuting the axes), and
+    symmetric; no reflections: a mirror image of a chiral shape is apart."""
+    m = lumpy_sphere()
+    moved = m.with_vertices(3.0 * m.vertices @ axis_rotation([1.0, -2.0, 0.5], 2.5).T + 1.0)
+    assert procrustes_distance(m, moved) < 1e-10 and procrustes_distance(moved, m) < 1e-10
+    e = ellipsoid(3)
+    turned = e.with_vertices(e.vertices[:, [1, 2, 0]])
+    assert procrustes_distance(e, turned) < 1e-10
+    assert procrustes_distance(m, m.with_vertices(m.vertices * [-1.0, 1.0, 1.0])) > 0.01
+
+
+def test_procrustes_distance_compares_different_meshes():
+    """Two meshings of one ellipsoid are close (of the order of their
+    deviation from it), and the distance from a sphere grows with the
+    stretch."""
+    a, b = shapes.icosphere(3), shapes.uv_sphere(24, 48)
+    d = []
+    for s in (1.0, 1.5, 2.0):
+        ea, eb = a.with_vertices(a.vertices * [1, 1, s]), b.with_vertices(b.vertices * [1, 1, s])
+        assert procrustes_distance(ea, eb, samples=500) < 5e-3
+        d.append(procrustes_distance(a, eb, samples=500))
+    assert d[0] < 5e-3 and np.all(np.diff(d) > 0.05)
+    assert procrustes_distance(eb, a, samples=500) == pytest.approx(d[-1], abs=2e-3)
+    with pytest.raises(ValueError, match="samples"):
+        procrustes_distance(a, b, samples=5)
+    with pytest.raises(ValueError, match="iterations"):
+        procrustes_distance(a, b, iterations=0)
+    with pytest.raises(TypeError, match="mesh_b must be a dirac.Mesh"):
+        procrustes_distance(a, b.vertices)
