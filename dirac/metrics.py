@@ -14,7 +14,9 @@
 * Shape measures that a handful of near-folded faces cannot dominate, for
   claims such as "the first Dirac immersions of different humans are alike"
   (Fig. 8), between meshes without a common connectivity:
-  :func:`trimmed_willmore_energy` (W without its largest 1 % of faces),
+  :func:`trimmed_willmore_energy` (W without its largest 1 % of faces) and
+  :func:`carried_by_few_faces` (whether those faces hold most of W, so that W
+  cannot carry a claim),
   :func:`principal_axis_ratios` (the proportions of the surface) and
   :func:`procrustes_distance` (how far two surfaces are apart after the best
   similarity, without a vertex correspondence).
@@ -26,13 +28,14 @@ from typing import NamedTuple
 import igl
 import numpy as np
 
-from .checks import check_array, check_int, check_mesh, check_same_faces
-from .curvature import mean_curvature
+from .checks import check_array, check_int, check_mesh, check_number, check_same_faces
+from .curvature import mean_curvature, willmore_energy
 from .mesh import Mesh
 
 __all__ = ["quasi_conformal_error", "mean_quasi_conformal_error", "flipped_faces",
            "Alignment", "align", "weighted_correlation", "mesh_quality",
-           "trimmed_willmore_energy", "principal_axis_ratios", "procrustes_distance"]
+           "trimmed_willmore_energy", "carried_by_few_faces", "principal_axis_ratios",
+           "procrustes_distance"]
 
 
 class Alignment(NamedTuple):
@@ -306,12 +309,41 @@ def trimmed_willmore_energy(mesh, fraction=TRIMMED_FRACTION):
         Dimensionless (W is scale invariant; 4 pi for a round sphere).
     """
     check_mesh(mesh)
-    if (isinstance(fraction, bool) or not isinstance(fraction, (int, float, np.floating))
-            or not 0 <= fraction < 1):
-        raise ValueError(f"fraction must be a number in [0, 1), got {fraction!r}")
+    fraction = check_number("fraction", fraction, 0, 1, closed=(True, False))
     w = np.sort(mean_curvature(mesh) ** 2 / mesh.face_areas)
     dropped = int(np.ceil(fraction * w.size))
     return float(w[:w.size - dropped].sum())
+
+
+FEW_FACES_SHARE = 0.5
+"""The share of W above which its top 1 % of faces "carry" it
+(:func:`carried_by_few_faces`): most of W."""
+
+
+def carried_by_few_faces(mesh, share=FEW_FACES_SHARE):
+    """Whether a handful of faces carry most of a mesh's Willmore energy.
+
+    True when the 1 % of faces with the largest ``H_i^2 / A_i`` hold more
+    than ``share`` of W (the ``top1pct_willmore_share`` of
+    :func:`mesh_quality`): near-folded faces of a defective input, or the
+    tiny, crumpled parts of a spin transformation's output. Such a W does not
+    support a claim about W (NOTEBOOKS.md, "Mesh quality is evidence"); W
+    without those faces (:func:`trimmed_willmore_energy`) can.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    share : float in [0, 1)
+        Default one half: "most of W".
+
+    Returns
+    -------
+    bool
+    """
+    check_mesh(mesh)
+    share = check_number("share", share, 0, 1, closed=(True, False))
+    total = willmore_energy(mesh)
+    return bool(total > 0 and 1 - trimmed_willmore_energy(mesh) / total > share)
 
 
 def _surface_moments(mesh):

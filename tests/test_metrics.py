@@ -9,6 +9,7 @@ from dirac.curvature import willmore_energy
 from dirac.mesh import Mesh
 from dirac.metrics import (
     align,
+    carried_by_few_faces,
     flipped_faces,
     mean_quasi_conformal_error,
     mesh_quality,
@@ -209,6 +210,20 @@ def test_trimmed_willmore_energy():
     for bad in (-0.1, 1.0, True, "1%"):
         with pytest.raises(ValueError, match="fraction"):
             trimmed_willmore_energy(sphere, bad)
+
+
+def test_carried_by_few_faces():
+    sphere = shapes.icosphere(3)
+    V = sphere.vertices.copy()
+    V[0] *= 1.6                                   # its spike holds about 61 % of W
+    spiky = sphere.with_vertices(V)
+    share = mesh_quality(spiky)["top1pct_willmore_share"]
+    assert not carried_by_few_faces(sphere) and carried_by_few_faces(spiky)
+    assert carried_by_few_faces(spiky, share - 1e-9)
+    assert not carried_by_few_faces(spiky, share + 1e-9)
+    assert not carried_by_few_faces(shapes.folded_plane(n=4, folds=0))   # W = 0
+    with pytest.raises(ValueError, match="share"):
+        carried_by_few_faces(spiky, 1.0)
 
 
 def test_principal_axis_ratios():
