@@ -232,9 +232,13 @@ def _transform(mesh, phi, operator):
     applications' kernel)."""
     V, residual = _integrate(mesh, _edge_vectors(mesh, phi, operator))
     V -= V.mean(axis=0)
+    # the output keeps the input's validated connectivity; tiny faces are
+    # accepted (|phi|^4 scales the areas: an eigenfunction that decays along
+    # a thin limb shrinks it by many orders of magnitude), faces of zero area
+    # are not
     try:
-        area = Mesh(V, mesh.faces).total_area
+        area = mesh.with_vertices(V).total_area
     except ValueError as err:
         raise ValueError(f"the spin transformation degenerates faces: {err}") from None
-    out = Mesh(V * np.sqrt(mesh.total_area / area), mesh.faces)
+    out = mesh.with_vertices(V * np.sqrt(mesh.total_area / area))
     return SpinTransformation(mesh=out, phi=phi, closing_residual=residual)

@@ -187,3 +187,41 @@ def test_degenerate_result_is_reported():
     phi, _ = exact_face_solution(m, "intrinsic")
     with pytest.raises(ValueError, match="degenerates faces"):
         spin_transform(m, phi)
+
+
+def strip(n=12):
+    """A planar strip of 2n triangles without interior vertices: its faces
+    form a path, so the transformed edges of any phi close up exactly (each
+    face's boundary edge takes up its defect, and there is no vertex for a
+    defect to go round)."""
+    bottom = np.column_stack([np.arange(n + 1.0), np.zeros(n + 1), np.zeros(n + 1)])
+    i = np.arange(n)
+    F = np.stack([np.column_stack([i, i + 1, n + 1 + i]),
+                  np.column_stack([i + 1, n + 2 + i, n + 1 + i])], axis=1).reshape(-1, 3)
+    return Mesh(np.vstack([bottom, bottom + [0.5, 1.0, 0.0]]), F)
+
+
+def test_tiny_output_faces_are_accepted_zero_areas_are_not():
+    """An exact spin transformation whose |phi| falls by 0.6 per face shrinks
+    the strip's last faces to 1e-21 of its extent squared: a valid surface
+    (as a Dirac eigenfunction that decays along a thin limb gives), which
+    Mesh(V, F) would refuse as an input. A result with faces of zero area
+    (the segment of test_degenerate_result_is_reported) is refused."""
+    m = strip()
+    phi = np.zeros((m.n_faces, 4))
+    phi[:, 0] = 0.6 ** np.arange(m.n_faces)
+    result = spin_transform(m, phi)
+    out = result.mesh
+    assert result.closing_residual < 1e-12
+    extent = np.ptp(out.vertices, axis=0).max()
+    assert 0 < out.face_areas.min() < 1e-20 * extent ** 2
+    assert out.total_area == pytest.approx(m.total_area)
+    with pytest.raises(ValueError, match="zero area"):
+        Mesh(out.vertices, out.faces)                 # the strict check of inputs
+    # real phi scales edges by phi_i phi_j: two faces on, the same triangle
+    # (the strip has period two) scaled by 0.6^4, its area by 0.6^8
+    ratio = out.face_areas[-3:-1] / out.face_areas[-5:-3]
+    assert np.allclose(ratio, 0.6 ** 8, rtol=1e-3)
+    grid = shapes.folded_plane(n=5, folds=0)
+    with pytest.raises(ValueError, match="degenerates faces.*zero area"):
+        spin_transform(grid, exact_face_solution(grid, "intrinsic")[0])
