@@ -303,23 +303,33 @@ def test_spectrum_repr_select_and_eigenspaces(ico4_spectrum):
         s.select(np.ones((2, 2), dtype=bool))
 
 
-def test_dirac_problem_reuses_its_factorisation_with_identical_results():
+def test_dirac_problem_reuses_its_factorisation_with_identical_results(monkeypatch):
+    from dirac import linalg
     mesh = shapes.noisy_sphere(3, 0.1, seed=4)           # sparse path, no symmetry
+    calls = {"factorize": 0, "ordering": 0}
+
+    def counted(name, function):
+        def wrapper(*args, **kwargs):
+            calls[name] += 1
+            return function(*args, **kwargs)
+        return wrapper
+
+    monkeypatch.setattr(linalg, "factorize", counted("factorize", linalg.factorize))
+    monkeypatch.setattr(linalg, "nested_dissection",
+                        counted("ordering", linalg.nested_dissection))
     problem = dirac.DiracProblem(mesh, averaging="covariant")
     assert "intrinsic operator, method vertex, covariant averaging" in repr(problem)
     a = problem.spectrum(6)
-    factor = problem._cache._factor[1]
     b = problem.spectrum(6)
-    assert problem._cache._factor[1] is factor                 # factorised once
+    assert calls["factorize"] == 1                              # factorised once
     assert np.array_equal(a.values, b.values) and np.array_equal(a.phi, b.phi)
-    one_off = dirac.spectrum(mesh, 6, averaging="covariant")
-    assert np.array_equal(a.values, one_off.values) and np.array_equal(a.phi, one_off.phi)
-    # several rho: the matrices share one sparsity pattern, hence one ordering
-    # (exact cancellations of symmetric meshes can prune entries and cost a
-    # second one), and give the one-off solves' results
+    # several rho: new matrices, one sparsity pattern (of the quaternion
+    # blocks), hence one ordering in all; the results of the one-off solves
     rho = [0.9 * mesh.face_areas, 1.1 * mesh.face_areas]
     solutions = [problem.solve_spin(r) for r in rho]
-    assert len(problem._cache._orderings) == 1
+    assert calls["factorize"] == 3 and calls["ordering"] <= 1   # 0: an earlier test's
+    one_off = dirac.spectrum(mesh, 6, averaging="covariant")
+    assert np.array_equal(a.values, one_off.values) and np.array_equal(a.phi, one_off.phi)
     for r, sol in zip(rho, solutions):
         again = dirac.solve_spin(mesh, r, averaging="covariant")
         assert sol.sigma == again.sigma and np.array_equal(sol.phi, again.phi)
@@ -426,3 +436,12 @@ def test_averaging_auto_is_covariant_for_the_intrinsic_operator_only():
     first = {av: dirac.dirac_immersion(lumpy, averaging=av).eigenvalue
              for av in ("covariant", "plain")}
     assert abs(first["covariant"] - 1) < 0.01 and abs(first["plain"] - 1) > 0.3
+
+
+def test_progress_shows_the_converged_pairs_and_changes_nothing(capsys):
+    mesh = shapes.noisy_sphere(3, 0.1, seed=4)           # the iterative route
+    quiet = dirac.spectrum(mesh, 4)
+    shown = dirac.spectrum(mesh, 4, progress=True)
+    err = capsys.readouterr().err
+    assert "eigenpairs" in err and "/6 " in err           # k + the margin of 2, from the solver
+    assert np.array_equal(quiet.values, shown.values) and np.array_equal(quiet.phi, shown.phi)
