@@ -38,7 +38,7 @@ from .io import (
 )
 from .metrics import align, mesh_quality
 from .painting import paint_curvature, transfer_curvature, transfer_curvature_iterative
-from .quality import check_surface
+from .quality import DegenerateSurfaceWarning, check_surface
 from .spectra import spectrum
 from .spin import SpinTransformation
 
@@ -471,6 +471,10 @@ def _warnings_as_lines():
 
     with warnings.catch_warnings():
         warnings.simplefilter("default")
+        # every surface the CLI writes is checked by _write_surface, which
+        # reports a crumpled result as its error: the library's warning about
+        # the same result would only repeat it
+        warnings.simplefilter("ignore", DegenerateSurfaceWarning)
         warnings.showwarning = show
         yield
 
