@@ -221,6 +221,59 @@ def test_cps11_intrinsic_spectrum_on_the_icosphere():
 
 
 # ----------------------------------------------------------------------
+# CPS11 + H: its Dirac immersions (Fig. 17)
+def test_cps11_immersion_of_the_sphere_is_round():
+    """The first eigenfunction of CPS11 + H on the unit sphere is (nearly) a
+    constant spinor: its immersion is the sphere again, with lambda_1 the
+    first positive eigenvalue of baseline_spectrum (two routes)."""
+    sphere = shapes.icosphere(3)
+    result = bl.cps11_immersion(sphere)
+    positive = bl.baseline_spectrum(sphere, 4).values
+    assert result.eigenvalue == pytest.approx(positive[positive > 0].min(), rel=1e-10)
+    assert result.eigenvalue == pytest.approx(1.0, abs=0.01)      # unit sphere
+    assert result.sigma is None and result.closing_residual < 1e-2
+    assert dirac.align(result.mesh, sphere).error < 1e-3
+    assert result.mesh.total_area == pytest.approx(sphere.total_area, rel=1e-12)
+    assert np.allclose(np.mean(np.sum(result.quaternions ** 2, axis=1)), 1.0)
+
+
+def test_cps11_immersion_is_rigid_motion_covariant_and_not_ours():
+    mesh = lumpy_sphere()
+    a, b = bl.cps11_immersion(mesh), bl.cps11_immersion(rigid(mesh))
+    assert b.eigenvalue == pytest.approx(a.eigenvalue, rel=1e-8)
+    assert dirac.align(a.mesh, b.mesh).error < 1e-6
+    assert dirac.align(a.mesh, mesh).error > 1e-3                 # it moves the lumps
+    # a different discretisation from ours: another eigenvalue, another shape
+    ours = dirac.dirac_immersion(mesh)
+    assert abs(ours.eigenvalue - a.eigenvalue) > 1e-3
+    assert dirac.align(a.mesh, ours.mesh).error > 1e-3
+
+
+def test_cps11_immersion_k():
+    mesh = lumpy_sphere()
+    values = bl.baseline_spectrum(mesh, 8).values
+    second = bl.cps11_immersion(mesh, 2)
+    assert second.eigenvalue == pytest.approx(values[values > 0][1], rel=1e-10)
+    assert dirac.align(second.mesh, bl.cps11_immersion(mesh).mesh).error > 0.01
+
+
+def test_cps11_immersion_rejects_bad_input():
+    with pytest.raises(TypeError, match="dirac.Mesh"):
+        bl.cps11_immersion(np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="not simply connected"):
+        bl.cps11_immersion(shapes.torus(n_major=12, n_minor=6))
+    with pytest.raises(ValueError, match="triangle"):
+        bl.cps11_immersion(shapes.uv_sphere(6, 8, quads=True))
+    sphere = shapes.icosphere(1)
+    with pytest.raises(ValueError, match="k must be"):
+        bl.cps11_immersion(sphere, 0)
+    with pytest.raises(ValueError, match="k must be"):
+        bl.cps11_immersion(sphere, 10 ** 6)
+    with pytest.warns(dirac.IllPosedWarning):
+        bl.cps11_immersion(shapes.bumpy_plane(9))
+
+
+# ----------------------------------------------------------------------
 # LJC17: the relative Dirac operator
 def test_relative_dirac_endpoints():
     mesh = shapes.noisy_sphere(1, 0.1, seed=0)

@@ -8,6 +8,7 @@ discretisation is implemented and how its units map to this package's.
                                     face <- vertex Dirac operator
 :func:`cps11_spin_transform`        ... its spin transformation (Fig. 7)
 :func:`cps11_intrinsic`             CPS11's operator plus H (Fig. 17)
+:func:`cps11_immersion`             ... its Dirac immersions (Fig. 17)
 :func:`baseline_spectrum`           Eq. 26 for face <- vertex operators
 :func:`relative_dirac`              Liu, Jacobson, Crane 2017: the relative
                                     Dirac family (Fig. 12)
@@ -26,6 +27,7 @@ from .cps11 import (
                     CPS11Transformation,
                     baseline_spectrum,
                     cps11_dirac,
+                    cps11_immersion,
                     cps11_intrinsic,
                     cps11_rho,
                     cps11_spin_transform,
@@ -34,7 +36,8 @@ from .cps13 import WillmoreFlow, conformal_willmore_flow, cps13_project
 from .laplace import cotan_laplacian, laplace_reconstruction, laplace_spectrum, vertex_mass
 from .ljc17 import ljc17_signature, relative_dirac, relative_dirac_spectrum
 
-__all__ = ["cps11_dirac", "cps11_intrinsic", "cps11_rho", "cps11_spin_transform",
+__all__ = ["cps11_dirac", "cps11_intrinsic", "cps11_immersion", "cps11_rho",
+           "cps11_spin_transform",
            "CPS11Transformation", "WillmoreFlow",
            "baseline_spectrum", "relative_dirac", "relative_dirac_spectrum",
            "ljc17_signature", "conformal_willmore_flow", "cps13_project",

@@ -34,23 +34,24 @@ import numpy as np
 import scipy.sparse as sp
 
 from .. import quaternion as Q
-from ..checks import check_array, check_mesh
+from ..checks import check_array, check_int, check_mesh
 from ..curvature import mean_curvature
 from ..eigensolver import eigenpairs
+from ..immersion import _check_immersable
 from ..mesh import Mesh
 from ..operators import quaternionic
-from ..spectra import canonicalize, spectrum
+from ..spectra import DiracProblem, canonicalize, spectrum
 from ..spin import integrate_edges
 from ._common import corner_opposite_edges, normalized_like
 from .laplace import cotan_laplacian, vertex_mass
 
 __all__ = ["cps11_dirac", "cps11_intrinsic", "CPS11Transformation", "cps11_spin_transform",
-           "cps11_rho", "baseline_spectrum"]
+           "cps11_immersion", "cps11_rho", "baseline_spectrum"]
 
 
 @dataclass(frozen=True)
 class CPS11Transformation:
-    """The result of :func:`cps11_spin_transform`.
+    """The result of :func:`cps11_spin_transform` and :func:`cps11_immersion`.
 
     Attributes
     ----------
@@ -60,18 +61,22 @@ class CPS11Transformation:
     quaternions : (n, 4) float array
         lambda, one quaternion per vertex, canonicalised, normalised to mean
         |lambda|^2 = 1.
-    sigma : float
+    sigma : float or None
         The smallest eigenvalue s of CPS11's eigenproblem (0 for an exact
-        solution of the Dirac equation).
+        solution of the Dirac equation); None for an immersion.
     closing_residual : float
         Relative residual of the weighted least-squares fit of the new edge
         vectors (:func:`dirac.integrate_edges`).
+    eigenvalue : float or None
+        The eigenvalue of CPS11 + H that lambda belongs to (units
+        1/length), for an immersion (:func:`cps11_immersion`).
     """
 
     mesh: Mesh
     quaternions: np.ndarray
-    sigma: float
+    sigma: float | None
     closing_residual: float
+    eigenvalue: float | None = None
 
 
 def cps11_dirac(mesh, *, form="real"):
@@ -255,13 +260,82 @@ def cps11_spin_transform(mesh, rho=None, *, density=False):
     check_mesh(mesh, triangles_for="cps11_spin_transform")
     rho = np.zeros(mesh.n_faces) if rho is None else cps11_rho(mesh, rho, density=density)
     lam, s = _spin_vertex_quaternions(mesh, rho)
+    new, residual = _new_surface(mesh, lam)
+    return CPS11Transformation(mesh=new, quaternions=lam, sigma=s, closing_residual=residual)
+
+
+def _new_surface(mesh, lam):
+    """Steps 2 and 3 of :func:`cps11_spin_transform`: the transformed edges
+    of vertex quaternions lam (n, 4), integrated with cotangent weights, and
+    the result centred and scaled to the input's area. Returns the mesh and
+    the closing residual."""
     et = _transformed_edges(mesh, lam)
     a, b = mesh.edges.T
     C = cotan_laplacian(mesh)
     w = -np.asarray(C[a, b]).ravel()
     X, residual = integrate_edges(mesh, et, weights=w)
-    return CPS11Transformation(mesh=normalized_like(X, mesh), quaternions=lam, sigma=s,
-                               closing_residual=residual)
+    return normalized_like(X, mesh), residual
+
+
+def cps11_immersion(mesh, k=1):
+    """The k-th Dirac immersion of CPS11 + H: the baseline of Fig. 17's
+    quasi-conformal errors (Sec. 5.6).
+
+    The analogue of :func:`dirac.dirac_immersion` for the operator
+    :func:`cps11_intrinsic`:
+
+    1. lambda (one quaternion per vertex) is the eigenvector of the k-th
+       smallest positive eigenvalue lambda_k (counted with quaternionic
+       multiplicity) of the signed vertex problem of Eq. 26 with
+       ``B = M_F D + H A`` (:func:`baseline_spectrum`, plain averaging).
+       Since ``(D + H) lambda = lambda_k lambda`` is CPS11's Dirac equation
+       ``(D - rho) lambda = 0`` with ``rho = lambda_k - H`` (pointwise), its
+       spin transformation has the mean curvature half-density
+       ``lambda_k |df|`` (CPS11 Sec. 5.3), as Eq. 23 gives ours.
+    2. New positions as in :func:`cps11_spin_transform` (CPS11 Sec. 5.6:
+       the transformed edge vectors, integrated with cotangent weights),
+       lambda canonicalised with the vertex areas and normalised to mean
+       |lambda|^2 = 1, the result centred and scaled to the input's area.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Triangle mesh, simply connected: one closed genus-0 component, or
+        one disk (where the vertex problem has no boundary condition: an
+        :class:`dirac.IllPosedWarning` says so).
+    k : int, >= 1
+
+    Returns
+    -------
+    CPS11Transformation
+        ``eigenvalue`` lambda_k (1/length), ``sigma`` None.
+
+    Raises
+    ------
+    ValueError
+        For meshes that are not simply connected, k out of range, or fewer
+        than k positive eigenvalues among the smallest 2k + 2 in magnitude.
+    """
+    k = check_int("k", k, 1)
+    _check_immersable(mesh)
+    check_mesh(mesh, triangles_for="cps11_immersion")
+    problem = DiracProblem(mesh, operator=cps11_intrinsic, method="vertex")
+    if k > problem.max_k:
+        raise ValueError(f"k must be an integer in [1, {problem.max_k}] for this mesh, "
+                         f"got {k}")
+    # the spectrum is nearly symmetric: k positive values among 2k + 2
+    s = problem.spectrum(min(2 * k + 2, problem.max_k))
+    positive = np.flatnonzero(s.values > 0)
+    if positive.size < k:
+        raise ValueError(f"CPS11 + H has only {positive.size} positive eigenvalues among "
+                         f"the {s.values.size} of smallest magnitude on this mesh, k={k} "
+                         "requested")
+    p = positive[k - 1]
+    lam = canonicalize(s.vertex_phi[p], vertex_mass(mesh, "barycentric"))
+    lam = lam / np.sqrt(np.mean(np.sum(lam ** 2, axis=1)))
+    new, residual = _new_surface(mesh, lam)
+    return CPS11Transformation(mesh=new, quaternions=lam, sigma=None,
+                               closing_residual=residual, eigenvalue=float(s.values[p]))
 
 
 def baseline_spectrum(mesh, k, *, rho=None, operator=cps11_intrinsic):
