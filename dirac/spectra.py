@@ -562,7 +562,9 @@ class DiracProblem:
                    leave=False)
 
         def report(converged, wanted):
-            bar.total = wanted
+            if bar.total != wanted:
+                bar.total = wanted
+                bar.refresh()          # shown now, not at tqdm's next interval
             bar.update(max(min(converged, wanted) - bar.n, 0))
 
         while need > 0:
