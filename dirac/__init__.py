@@ -26,7 +26,9 @@ The modules, in the order of the paper:
 :mod:`dirac.descriptors`    rigid-motion invariants and kernel signatures
                             (Thm 5.2, Sec. 5.4)
 :mod:`dirac.metrics`        quasi-conformal error, alignment, correlation,
-                            mesh quality (Secs. 5.4-5.6)
+                            mesh quality, convergence orders (Secs. 5.4-5.6)
+:mod:`dirac.smooth`         Dirac spectra of the smooth sphere and flat
+                            tori, the references (Figs. 4, 5)
 :mod:`dirac.quality`        is a computed surface usable (folded edges,
                             quasi-conformal error)
 :mod:`dirac.baselines`      the methods the paper compares against
@@ -47,7 +49,7 @@ The modules, in the order of the paper:
 ==========================  ==============================================
 """
 
-from . import baselines, data, plot, quality, quaternion, shapes
+from . import baselines, data, plot, quality, quaternion, shapes, smooth
 from .curvature import (
                         edge_mean_curvature,
                         gaussian_curvature_density,
@@ -123,5 +125,5 @@ __all__ = [
     "quasi_conformal_error", "mean_quasi_conformal_error", "align", "Alignment",
     "weighted_correlation",
     # subpackages and modules used by name
-    "baselines", "data", "plot", "quality", "quaternion", "shapes",
+    "baselines", "data", "plot", "quality", "quaternion", "shapes", "smooth",
 ]

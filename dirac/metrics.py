@@ -7,7 +7,13 @@
   comparison of shapes.
 * :func:`weighted_correlation`: a weighted Pearson or Spearman correlation,
   for claims such as "|phi| is small where the Gaussian curvature is large"
-  (Fig. 1).
+  (Fig. 1), and the area-weighted statistics :func:`area_percentile` and
+  :func:`region_mean_ratio` (what share of the surface has a smaller value;
+  how a quantity on the part of the surface where another is largest
+  compares with its mean).
+* :func:`convergence_order` and :func:`richardson`: the observed order of a
+  discretisation error under refinement, with and without the limit known
+  (Figs. 4, 13).
 * :func:`mesh_quality`: the numbers that say whether a mesh can carry a
   claim about its Willmore energy (a handful of near-folded faces can hold
   most of it), and :func:`flipped_faces`, the faces a map folds over.
@@ -33,7 +39,8 @@ from .curvature import mean_curvature, willmore_energy
 from .mesh import Mesh
 
 __all__ = ["quasi_conformal_error", "mean_quasi_conformal_error", "flipped_faces",
-           "Alignment", "align", "weighted_correlation", "mesh_quality",
+           "Alignment", "align", "weighted_correlation", "area_percentile",
+           "region_mean_ratio", "convergence_order", "Richardson", "richardson", "mesh_quality",
            "trimmed_willmore_energy", "carried_by_few_faces", "principal_axis_ratios",
            "procrustes_distance"]
 
@@ -237,6 +244,166 @@ def _ranks(x):
     _, inverse, counts = np.unique(x, return_inverse=True, return_counts=True)
     sums = np.bincount(inverse, weights=ranks)
     return sums[inverse] / counts[inverse]
+
+
+def _area_weights(values, areas):
+    values = check_array("values", values, (None,))
+    areas = check_array("areas", areas, values.shape, what="one per value")
+    if np.any(areas < 0) or not np.any(areas > 0):
+        raise ValueError("areas must be non-negative, not all zero, one per value")
+    return values, areas
+
+
+def area_percentile(values, areas):
+    """The share of the surface whose value is smaller, per face.
+
+    Parameters
+    ----------
+    values : (m,) array_like of float
+        Per-face values.
+    areas : (m,) array_like of float
+        Face areas (any non-negative weights).
+
+    Returns
+    -------
+    (m,) float array in [0, 1]
+        ``(sum of the areas of the faces ranked below i + A_i / 2) / total
+        area`` (midpoint rule; ties ranked in face order): 0.5 is the
+        area-weighted median.
+    """
+    values, areas = _area_weights(values, areas)
+    order = np.argsort(values, kind="stable")
+    rank = np.empty(values.size)
+    rank[order] = (np.cumsum(areas[order]) - 0.5 * areas[order]) / areas.sum()
+    return rank
+
+
+def region_mean_ratio(score, values, areas, fraction):
+    """Area-weighted mean of values over the region where score is largest,
+    relative to its mean over the whole surface.
+
+    Parameters
+    ----------
+    score : (m,) array_like of float
+        Per-face score selecting the region: the faces of largest score whose
+        areas add up to at most ``fraction`` of the total (ties in face order).
+    values : (m,) array_like of float
+        Per-face values to average.
+    areas : (m,) array_like of float
+        Face areas (weights).
+    fraction : float in (0, 1]
+        Share of the total area in the region.
+
+    Returns
+    -------
+    float
+        ``mean(values | region) / mean(values)``, both area-weighted: 1 when
+        the region is typical, below 1 when values are small there (Fig. 1:
+        |phi| where the Gaussian curvature is largest).
+
+    Raises
+    ------
+    ValueError
+        If no face fits in the fraction, or the mean of values is 0.
+    """
+    values, areas = _area_weights(values, areas)
+    score = check_array("score", score, values.shape, what="one per value")
+    fraction = check_number("fraction", fraction, 0, 1, closed=(False, True))
+    order = np.argsort(-score, kind="stable")
+    region = order[np.cumsum(areas[order]) <= fraction * areas.sum()]
+    if region.size == 0 or areas[region].sum() == 0:
+        raise ValueError(f"no face fits in the fraction {fraction:g} of the area: increase it")
+    mean = areas @ values / areas.sum()
+    if mean == 0:
+        raise ValueError("the mean of values is 0: no ratio to it")
+    return float((areas[region] @ values[region] / areas[region].sum()) / mean)
+
+
+def _sequence(name, values, length):
+    values = check_array(name, values, (None,))
+    if values.size < length:
+        raise ValueError(f"{name} needs at least {length} members, got {values.size}")
+    return values
+
+
+def convergence_order(faces, errors):
+    """Observed order of an error in the edge length, from the two finest
+    members of a refinement sweep of surface meshes.
+
+    Parameters
+    ----------
+    faces : (s,) array_like
+        Face counts F of the sweep, coarse to fine (s >= 2); the edge length
+        is taken as h proportional to F^(-1/2).
+    errors : (s,) array_like of float
+        The (positive) errors against the known limit.
+
+    Returns
+    -------
+    float
+        ``p = log(e_{s-1} / e_s) / log(sqrt(F_s / F_{s-1}))``: the error
+        behaves like h^p (2 for a second-order discretisation).
+    """
+    faces = _sequence("faces", faces, 2)
+    errors = check_array("errors", errors, faces.shape, what="one per mesh")
+    if np.any(faces <= 0) or faces[-1] == faces[-2] or np.any(errors[-2:] <= 0):
+        raise ValueError("the two finest members need distinct positive face counts and "
+                         "positive errors")
+    return float(np.log(errors[-2] / errors[-1]) / np.log(np.sqrt(faces[-1] / faces[-2])))
+
+
+class Richardson(NamedTuple):
+    """The result of :func:`richardson`.
+
+    Attributes
+    ----------
+    limit : float
+        The extrapolated value at h -> 0.
+    order : float
+        The observed order p of the last three members.
+    error : float
+        Richardson's estimate of the error of the finest member,
+        ``(q_{s-1} - q_s) / (r^p - 1)`` (signed; ``limit = q_s - error``).
+    """
+
+    limit: float
+    order: float
+    error: float
+
+
+def richardson(values, ratio):
+    """Richardson extrapolation from the last three members of a refinement
+    sequence, with the order observed rather than assumed.
+
+    Parameters
+    ----------
+    values : (s,) array_like of float
+        A quantity at mesh sizes h_1 > h_2 > ... (s >= 3), the last three in
+        a constant ratio.
+    ratio : float > 1
+        ``h_{s-1} / h_s`` (2 for one step of midpoint subdivision).
+
+    Returns
+    -------
+    Richardson
+        limit, order ``p = log((q_{s-2} - q_{s-1}) / (q_{s-1} - q_s)) / log r``
+        and the error estimate of the finest member.
+
+    Raises
+    ------
+    ValueError
+        If the last three members do not converge monotonically (the
+        differences change sign or do not shrink): no order can be observed.
+    """
+    q = _sequence("values", values, 3)
+    r = check_number("ratio", ratio, 1, closed=(False, True))
+    d1, d2 = q[-3] - q[-2], q[-2] - q[-1]
+    if d1 * d2 <= 0 or abs(d2) >= abs(d1):
+        raise ValueError(f"the last three values {q[-3]:.6g}, {q[-2]:.6g}, {q[-1]:.6g} do not "
+                         "converge monotonically: no order to observe")
+    order = np.log(d1 / d2) / np.log(r)
+    error = d2 / (r ** order - 1)
+    return Richardson(float(q[-1] - error), float(order), float(error))
 
 
 def _corner_angles(mesh):

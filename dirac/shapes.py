@@ -12,6 +12,8 @@ the radii or sizes passed in (the unit sphere has radius 1).
 :func:`random_sphere`       convex hull of random points on the sphere
                             (optionally with a minimum spacing, Fig. 4)
 :func:`invert`              Moebius inversion of a mesh (Fig. 2)
+:func:`inversion_centre`    a centre outside a mesh, at a given distance
+                            (Fig. 2)
 :func:`noisy_sphere`        icosphere with radial noise
 :func:`flipped_icosphere`   icosphere with flipped edges (Sec. 5.4 inset)
 :func:`torus`               round or figure-eight torus (Figs. 2, 5)
@@ -35,12 +37,13 @@ import igl
 import numpy as np
 from scipy.spatial import ConvexHull, Delaunay, cKDTree
 
-from .checks import check_int, check_mesh, check_number
+from .checks import check_choice, check_int, check_mesh, check_number
 from .mesh import Mesh
 
 __all__ = [
     "icosphere", "uv_sphere", "random_sphere", "noisy_sphere",
-    "flipped_icosphere", "invert", "torus", "folded_plane", "poisson_patch", "fold",
+    "flipped_icosphere", "invert", "inversion_centre", "torus", "folded_plane",
+    "poisson_patch", "fold",
     "spherical_cap", "catenoid_patch", "helicoid_patch", "bumpy_plane", "poisson_disk",
 ]
 
@@ -245,6 +248,38 @@ def invert(mesh, centre):
     F = mesh.faces
     F = F[:, ::-1] if isinstance(F, np.ndarray) else [f[::-1] for f in F]
     return Mesh(c + x / r2, F)
+
+
+def inversion_centre(mesh, distance, axis, sign=1):
+    """A centre of inversion outside a mesh, at a given distance from it.
+
+    The extreme vertex of the mesh in the direction ``sign * e_axis``, moved
+    ``distance`` bounding-box diagonals further along it: an inversion about
+    it is far from a similarity when distance is small (Fig. 2 uses 0.05),
+    and close to one when it is large.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    distance : float > 0
+        In units of the bounding-box diagonal.
+    axis : {0, 1, 2}
+        The coordinate axis.
+    sign : {1, -1}
+        Which side along it.
+
+    Returns
+    -------
+    (3,) float array
+    """
+    check_mesh(mesh)
+    distance = check_number("distance", distance, 0, closed=(False, True))
+    axis = check_int("axis", axis, 0, 2)
+    sign = check_choice("sign", sign, (1, -1))
+    V = mesh.vertices
+    c = V[np.argmax(sign * V[:, axis])].copy()
+    c[axis] += sign * distance * np.linalg.norm(np.ptp(V, axis=0))
+    return c
 
 
 def noisy_sphere(level=3, noise=0.05, seed=None):

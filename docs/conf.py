@@ -48,3 +48,6 @@ html_theme = "furo"
 html_title = f"dirac {release}"
 html_last_updated_fmt = None
 html_copy_source = False
+
+# quantities such as "the paper's text" and primes stay as typed (the tests find them)
+smartquotes = False

@@ -9,13 +9,17 @@ from dirac.curvature import willmore_energy
 from dirac.mesh import Mesh
 from dirac.metrics import (
     align,
+    area_percentile,
     carried_by_few_faces,
+    convergence_order,
     flipped_faces,
     mean_quasi_conformal_error,
     mesh_quality,
     principal_axis_ratios,
     procrustes_distance,
     quasi_conformal_error,
+    region_mean_ratio,
+    richardson,
     trimmed_willmore_energy,
     weighted_correlation,
 )
@@ -287,3 +291,47 @@ def test_procrustes_distance_compares_different_meshes():
         procrustes_distance(a, b, iterations=0)
     with pytest.raises(TypeError, match="mesh_b must be a dirac.Mesh"):
         procrustes_distance(a, b.vertices)
+
+
+# ----------------------------------------------------------------------
+# area-weighted statistics and convergence orders
+def test_area_percentile_known_values_and_equivariance():
+    np.testing.assert_allclose(area_percentile([3.0, 1.0, 2.0], [1, 1, 1]), [5 / 6, 1 / 6, 1 / 2])
+    np.testing.assert_allclose(area_percentile([1.0, 2.0], [3.0, 1.0]), [3 / 8, 7 / 8])
+    rng = np.random.default_rng(0)
+    v, a, p = rng.random(50), rng.random(50), rng.permutation(50)
+    np.testing.assert_allclose(area_percentile(v[p], a[p]), area_percentile(v, a)[p])
+    with pytest.raises(ValueError, match="one per value"):
+        area_percentile([1.0, 2.0], [1.0])
+
+
+def test_region_mean_ratio_known_values():
+    areas = np.array([1.0, 1.0, 2.0])
+    # faces 0 and 1 hold half the area; mean there 1.5, overall (1 + 2 + 6) / 4
+    assert region_mean_ratio([3, 2, 1], [1, 2, 3], areas, 0.5) == pytest.approx(1.5 / 2.25)
+    assert region_mean_ratio([3, 2, 1], [1, 2, 3], areas, 1.0) == pytest.approx(1.0)
+    assert region_mean_ratio([3, 2, 1], [5, 5, 5], areas, 0.5) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="no face fits"):
+        region_mean_ratio([3, 2, 1], [1, 2, 3], areas, 0.1)
+    with pytest.raises(ValueError, match="fraction"):
+        region_mean_ratio([3, 2, 1], [1, 2, 3], areas, 0)
+
+
+def test_convergence_order_of_a_power_law():
+    faces = np.array([320, 1280, 5120])
+    assert convergence_order(faces, 7.0 / faces) == pytest.approx(2.0, abs=1e-12)   # h^2 = 1/F
+    assert convergence_order(faces, 7.0 / np.sqrt(faces)) == pytest.approx(1.0, abs=1e-12)
+    with pytest.raises(ValueError, match="positive"):
+        convergence_order([320, 1280], [0.1, 0.0])
+
+
+def test_richardson_recovers_limit_and_order():
+    h = np.array([0.4, 0.2, 0.1, 0.05])
+    result = richardson(1.25 + 3 * h ** 1.5, 2.0)
+    assert result.order == pytest.approx(1.5, abs=1e-10)
+    assert result.limit == pytest.approx(1.25, abs=1e-12)
+    assert result.error == pytest.approx(3 * 0.05 ** 1.5, rel=1e-9)
+    with pytest.raises(ValueError, match="monotonically"):
+        richardson([1.0, 0.9, 0.95], 2.0)
+    with pytest.raises(ValueError, match="at least 3"):
+        richardson([1.0, 0.9], 2.0)

@@ -552,3 +552,18 @@ def test_invert_maps_spheres_to_spheres_and_keeps_orientation():
         shapes.invert(sphere, sphere.vertices[0])
     with pytest.raises(ValueError, match="centre"):
         shapes.invert(sphere, [1.0, 2.0])
+
+
+def test_inversion_centre_lies_outside_at_the_distance():
+    sphere = shapes.icosphere(2)
+    diagonal = np.linalg.norm(np.ptp(sphere.vertices, axis=0))
+    for axis in range(3):
+        for sign in (1, -1):
+            c = shapes.inversion_centre(sphere, 0.05, axis, sign)
+            gap = np.min(np.linalg.norm(sphere.vertices - c, axis=1))
+            assert gap == pytest.approx(0.05 * diagonal)
+            assert sign * c[axis] > 1                      # beyond the extreme vertex
+    with pytest.raises(ValueError, match="axis"):
+        shapes.inversion_centre(sphere, 0.05, 3)
+    with pytest.raises(ValueError, match="distance"):
+        shapes.inversion_centre(sphere, 0, 0)
