@@ -280,8 +280,13 @@ def quaternionic_basis(values, vectors, to_face, areas, tol=1e-6):
     ConvergenceError
         If a cluster's copies do not span a quaternionic eigenspace.
     """
-    x = Q.from_complex(vectors.T)                      # (2p, N/2, 4)
-    f = Q.from_complex(to_face(vectors).T)             # (2p, m, 4)
+    def copy(g):
+        """Copy g as quaternions, on the unknowns (N/2, 4) and on the faces
+        (m, 4): one at a time, since Gram-Schmidt keeps about half of them
+        (all at once, they doubled the peak memory of large spectra)."""
+        return (Q.from_complex(vectors[:, g]),
+                Q.from_complex(to_face(vectors[:, g:g + 1])[:, 0]))
+
     out_vals, out_x, out_f = [], [], []
     for group in eigenspaces(values, tol):
         basis_x, basis_f = [], []
@@ -289,13 +294,14 @@ def quaternionic_basis(values, vectors, to_face, areas, tol=1e-6):
         if want == 0:        # a lone copy at the edge of the computed range
             continue
         for g in group:
-            px, pf = x[g], f[g]
+            px, pf = copy(g)
+            before = np.sqrt(np.sum(areas * np.sum(pf * pf, axis=-1)))
             for bx, bf in zip(basis_x, basis_f):
                 c = _qinner(bf, pf, areas)
                 px = px - Q.mul(bx, c)
                 pf = pf - Q.mul(bf, c)
             nrm = np.sqrt(np.sum(areas * np.sum(pf * pf, axis=-1)))
-            if nrm > 1e-3 * np.sqrt(np.sum(areas * np.sum(f[g] * f[g], axis=-1))):
+            if nrm > 1e-3 * before:
                 basis_x.append(px / nrm)
                 basis_f.append(pf / nrm)
             if len(basis_x) == want:

@@ -11,6 +11,7 @@ from dirac.immersion import dirac_immersion, fair, spectral_reconstruction
 from dirac.io import load_mesh
 from dirac.mesh import Mesh
 from dirac.metrics import align, mean_quasi_conformal_error
+from dirac.quality import DegenerateSurfaceWarning
 from dirac.spectra import spectrum
 from dirac.spin import integrate_edges, spin_edge_vectors
 from helpers import axis_rotation, lumpy_sphere
@@ -134,3 +135,13 @@ def test_dirac_reconstruction_improves_with_k(averaging):
                                                                   averaging=averaging).mesh)
     laplace = mean_quasi_conformal_error(m, laplace_reconstruction(m, 32))
     assert dirac < laplace
+
+
+def test_crumpled_immersion_is_returned_with_a_warning():
+    """woody's first face-problem immersion folds a hundred edges over: since
+    spin outputs accept tiny faces, it is returned, and the library says it
+    is crumpled (the CLI refuses to write it, test_cli)."""
+    woody = load_mesh("woody")
+    with pytest.warns(DegenerateSurfaceWarning, match="folded"):
+        result = dirac_immersion(woody, method="face")
+    assert result.mesh.n_faces == woody.n_faces
