@@ -147,7 +147,7 @@ def flipped_faces(mesh_a, mesh_b):
     Parameters
     ----------
     mesh_a, mesh_b : Mesh
-        Same faces.
+        The map's source and image: the same faces, other positions.
 
     Returns
     -------
