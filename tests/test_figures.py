@@ -1,6 +1,7 @@
 """The notebook runner behind ``make figures``."""
 
 import json
+import os
 import pathlib
 import sys
 
@@ -145,3 +146,31 @@ def test_fast_run_never_writes_the_committed_figures(repo, monkeypatch, capsys):
     scratch = first.split("writing into ")[1]
     assert "dirac-figures-fast-" in scratch
     assert json.loads((pathlib.Path(scratch) / "fig03_ok.json").read_text())["fast"] == "1"
+
+
+def _children():
+    """Command lines of this process's child processes (Linux /proc)."""
+    out = []
+    for stat in pathlib.Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            if int(fields[1]) == os.getpid():
+                out.append((stat.parent / "cmdline").read_bytes().replace(b"\0", b" ").decode())
+        except (OSError, IndexError, ValueError):
+            continue
+    return out
+
+
+@pytest.mark.skipif(not pathlib.Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+def test_a_notebook_run_shuts_its_kernel_down(tmp_path, capfd):
+    """The kernel runs over Unix sockets (no 'not encrypted' warning of TCP)
+    and is shut down after the run, pass or fail."""
+    good = tmp_path / "good.ipynb"
+    write_notebook(good, "print(6 * 7)")
+    figures.run_notebook(good, dict(os.environ))
+    bad = tmp_path / "bad.ipynb"
+    write_notebook(bad, "raise RuntimeError('boom')")
+    with pytest.raises(Exception, match="boom"):
+        figures.run_notebook(bad, dict(os.environ))
+    assert not [c for c in _children() if "ipykernel" in c]
+    assert "without encryption" not in capfd.readouterr().err

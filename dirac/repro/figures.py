@@ -29,6 +29,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
 import nbformat
+from jupyter_client.manager import KernelManager
 from nbclient import NotebookClient
 
 from ..io import atomic_write
@@ -89,9 +90,19 @@ def run_notebook(path, env):
         times out or the kernel dies.
     """
     nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(nb, kernel_name="python3", timeout=CELL_TIMEOUT,
-                            resources={"metadata": {"path": str(path.parent)}})
-    client.execute(env=env)
+    with tempfile.TemporaryDirectory(prefix="dirac-kernel-") as sockets:
+        # on POSIX the kernel talks over Unix sockets in a private directory:
+        # over TCP every kernel warns that its traffic is not encrypted
+        transport = ({"transport": "ipc", "ip": os.path.join(sockets, "kernel")}
+                     if os.name == "posix" else {})
+        km = KernelManager(kernel_name="python3", **transport)
+        client = NotebookClient(nb, km=km, timeout=CELL_TIMEOUT,
+                                resources={"metadata": {"path": str(path.parent)}})
+        try:
+            client.execute(env=env)
+        finally:                    # a kernel manager passed in is not shut down by nbclient
+            if km.has_kernel:
+                km.shutdown_kernel(now=True)
 
 
 def _mesh_table(meshes):
