@@ -5,7 +5,7 @@ import pytest
 
 from dirac import curvature as C
 from dirac import shapes
-from dirac.mesh import Mesh
+from dirac.mesh import Mesh, OrientationWarning
 from helpers import random_rotation
 
 
@@ -90,7 +90,8 @@ def test_invariance_under_rigid_motion_and_scaling():
 
 def test_reversing_orientation_negates_mean_curvature():
     m = shapes.noisy_sphere(2, 0.1, seed=5)
-    r = Mesh(m.vertices, np.array(m.faces)[:, ::-1])
+    with pytest.warns(OrientationWarning, match="inward"):
+        r = Mesh(m.vertices, np.array(m.faces)[:, ::-1])
     assert np.allclose(C.mean_curvature(r), -C.mean_curvature(m), atol=1e-14)
     assert np.isclose(C.willmore_energy(r), C.willmore_energy(m))
 

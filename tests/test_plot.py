@@ -41,7 +41,8 @@ def torus(n=12, k=8):
                   (2 + 0.7 * np.cos(v)) * np.sin(u)], axis=-1).reshape(-1, 3)
     idx = np.arange(n * k).reshape(n, k)
     nu, nv = np.roll(idx, -1, axis=0), np.roll(idx, -1, axis=1)
-    return Mesh(V, np.stack([idx, nu, np.roll(nu, -1, axis=1), nv], axis=-1).reshape(-1, 4))
+    quads = np.stack([idx, nv, np.roll(nu, -1, axis=1), nu], axis=-1)     # outward
+    return Mesh(V, quads.reshape(-1, 4))
 
 
 def drawn_polygons(ax):
