@@ -180,21 +180,35 @@ def spectral_reconstruction(mesh, k, *, method="auto", averaging="auto", ill_pos
     Parameters
     ----------
     mesh : Mesh
-    k : int, >= 1
+    k : int >= 1, or a sequence of them
         Number of eigenfunctions (the paper's Fig. 16 uses 1, 20, 100, 200).
+        For a sequence, one spectrum of the largest k serves every filter
+        (its first k by |lambda| for each k): the cost of one.
     method, averaging, ill_posed : str
         As in :func:`dirac.spectrum`.
 
     Returns
     -------
-    dirac.SpinTransformation
+    dirac.SpinTransformation, or a list of them (one per k of a sequence)
         The reconstructed mesh (same faces, centred, with the input's total
         area), psi and the closing residual.
     """
     check_mesh(mesh)
-    k = check_int("k", k, 1)
-    phi = DiracProblem(mesh, operator="intrinsic", method=method, averaging=averaging,
-                       ill_posed=ill_posed).spectrum(k).phi
+    many = not isinstance(k, (int, np.integer))
+    ks = [check_int("k", value, 1) for value in (k if many else [k])]
+    if not ks:
+        raise ValueError("k must be a positive integer or a non-empty sequence of them")
+    s = DiracProblem(mesh, operator="intrinsic", method=method, averaging=averaging,
+                     ill_posed=ill_posed).spectrum(max(ks))
+    by_magnitude = np.argsort(np.abs(s.values), kind="stable")
+    out = [_project_identity(mesh, s.phi[np.sort(by_magnitude[:n])]) for n in ks]
+    return out if many else out[0]
+
+
+def _project_identity(mesh, phi):
+    """The spin transformation by the face-mass projection of phi = 1 on
+    the right quaternionic span of phi (k, m, 4)."""
+    k = phi.shape[0]
     units = np.eye(4)
     basis = Q.mul(phi[:, None], units[None, :, None, :])        # (k, 4, m, 4)
     weight = np.sqrt(mesh.face_areas)[:, None]

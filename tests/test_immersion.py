@@ -137,6 +137,22 @@ def test_dirac_reconstruction_improves_with_k(averaging):
     assert dirac < laplace
 
 
+def test_reconstructions_of_several_k_share_one_spectrum():
+    """One spectrum of the largest k serves a sequence: the largest is the
+    single call's exactly, the others agree with their own spectra to the
+    eigensolver's accuracy."""
+    m = lumpy_sphere()
+    several = spectral_reconstruction(m, [2, 8, 24])
+    alone = [spectral_reconstruction(m, k) for k in (2, 8, 24)]
+    np.testing.assert_array_equal(several[-1].mesh.vertices, alone[-1].mesh.vertices)
+    for a, b in zip(several, alone):
+        assert align(a.mesh, b.mesh).error < 1e-6
+    with pytest.raises(ValueError, match="non-empty"):
+        spectral_reconstruction(m, [])
+    with pytest.raises(ValueError, match="k must be"):
+        spectral_reconstruction(m, [4, 0])
+
+
 def test_crumpled_immersion_is_returned_with_a_warning():
     """woody's first face-problem immersion folds a hundred edges over: since
     spin outputs accept tiny faces, it is returned, and the library says it
