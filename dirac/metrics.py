@@ -35,7 +35,7 @@ import igl
 import numpy as np
 
 from .checks import check_array, check_int, check_mesh, check_number, check_same_faces
-from .curvature import mean_curvature, willmore_energy
+from .curvature import mean_curvature
 from .mesh import Mesh
 
 __all__ = ["quasi_conformal_error", "mean_quasi_conformal_error", "flipped_faces",
@@ -222,10 +222,7 @@ def weighted_correlation(x, y, weights=None, *, rank=False):
     """
     x = check_array("x", x, (None,))
     y = check_array("y", y, x.shape, what="the same length as x")
-    w = np.ones_like(x) if weights is None else check_array("weights", weights, x.shape,
-                                                            what="one per value")
-    if np.any(w < 0) or not np.any(w > 0):
-        raise ValueError("weights must be non-negative, not all zero, one per value")
+    w = np.ones_like(x) if weights is None else _weights("weights", weights, x.shape)
     if rank:
         x, y = _ranks(x), _ranks(y)
     w = w / w.sum()
@@ -246,12 +243,17 @@ def _ranks(x):
     return sums[inverse] / counts[inverse]
 
 
+def _weights(name, weights, shape):
+    """Non-negative weights, not all zero, of the given shape."""
+    w = check_array(name, weights, shape, what="one per value")
+    if np.any(w < 0) or not np.any(w > 0):
+        raise ValueError(f"{name} must be non-negative, not all zero, one per value")
+    return w
+
+
 def _area_weights(values, areas):
     values = check_array("values", values, (None,))
-    areas = check_array("areas", areas, values.shape, what="one per value")
-    if np.any(areas < 0) or not np.any(areas > 0):
-        raise ValueError("areas must be non-negative, not all zero, one per value")
-    return values, areas
+    return values, _weights("areas", areas, values.shape)
 
 
 def area_percentile(values, areas):
@@ -417,6 +419,11 @@ def _corner_angles(mesh):
     return np.arccos(np.clip(cos, -1.0, 1.0))
 
 
+TRIMMED_FRACTION = 0.01
+"""Share of the faces :func:`trimmed_willmore_energy` leaves out by default,
+the same 1 % as ``top1pct_willmore_share`` of :func:`mesh_quality`."""
+
+
 def mesh_quality(mesh):
     """How well a mesh can carry a claim about its curvature (NOTEBOOKS.md).
 
@@ -435,24 +442,26 @@ def mesh_quality(mesh):
         few near-folded faces carry the energy.
     """
     check_mesh(mesh)
-    w = mean_curvature(mesh) ** 2 / mesh.face_areas
-    total = float(w.sum())
-    top = np.sort(w)[::-1][:max(1, int(np.ceil(0.01 * w.size)))]
+    total, share = _top_willmore_share(mesh)
     bending = np.abs(mesh.bending_angles)
     return {"faces": int(mesh.n_faces),
             "min_angle_deg": float(np.degrees(_corner_angles(mesh).min())),
             "max_bending_deg": float(np.degrees(bending.max())) if bending.size else 0.0,
             "willmore": total,
-            "top1pct_willmore_share": float(top.sum() / total) if total > 0 else 0.0}
+            "top1pct_willmore_share": share}
+
+
+def _top_willmore_share(mesh):
+    """W and the share of it held by the ``TRIMMED_FRACTION`` of faces (at
+    least one) with the largest ``H_i^2 / A_i`` (0 where W is 0)."""
+    w = mean_curvature(mesh) ** 2 / mesh.face_areas
+    total = float(w.sum())
+    top = np.sort(w)[::-1][:max(1, int(np.ceil(TRIMMED_FRACTION * w.size)))]
+    return total, float(top.sum() / total) if total > 0 else 0.0
 
 
 # ----------------------------------------------------------------------
 # shape measures without a correspondence (Fig. 8)
-TRIMMED_FRACTION = 0.01
-"""Share of the faces :func:`trimmed_willmore_energy` leaves out by default,
-the same 1 % as ``top1pct_willmore_share`` of :func:`mesh_quality`."""
-
-
 def trimmed_willmore_energy(mesh, fraction=TRIMMED_FRACTION):
     """Willmore energy (Eq. 11) without the faces that carry the most of it.
 
@@ -509,8 +518,7 @@ def carried_by_few_faces(mesh, share=FEW_FACES_SHARE):
     """
     check_mesh(mesh)
     share = check_number("share", share, 0, 1, closed=(True, False))
-    total = willmore_energy(mesh)
-    return bool(total > 0 and 1 - trimmed_willmore_energy(mesh) / total > share)
+    return _top_willmore_share(mesh)[1] > share
 
 
 def _surface_moments(mesh):
