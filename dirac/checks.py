@@ -1,5 +1,7 @@
 """Validation of arguments, shared by the modules: a clear TypeError or
-ValueError before any numerics run."""
+ValueError before any numerics run; and where the package's warnings point."""
+
+import sys
 
 import numpy as np
 
@@ -7,7 +9,7 @@ from . import quaternion as Q
 from .mesh import Mesh
 
 __all__ = ["check_array", "check_choice", "check_int", "check_mesh", "check_number",
-           "check_phi", "check_same_faces", "check_spin_operator"]
+           "check_phi", "check_same_faces", "check_spin_operator", "outside_stacklevel"]
 
 _SPIN_OPERATORS = ("intrinsic", "extrinsic")
 
@@ -139,3 +141,13 @@ def check_phi(mesh, phi):
         raise ValueError(f"phi vanishes on {zero.size} faces (e.g. {zero[:5].tolist()}); "
                          "a spin transformation would collapse them")
     return phi
+
+
+def outside_stacklevel():
+    """The ``stacklevel`` for :func:`warnings.warn`, called where the warning is
+    issued, that points at the first caller outside this package: the user's
+    line, however deep inside ``dirac`` the warning arises."""
+    frame, level = sys._getframe(1), 1
+    while frame is not None and frame.f_globals.get("__name__", "").startswith("dirac."):
+        frame, level = frame.f_back, level + 1
+    return level

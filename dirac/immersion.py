@@ -122,7 +122,7 @@ def dirac_immersion(mesh, k=1, *, method="auto", averaging="auto", ill_posed="wa
     k = check_int("k", k, 1)
     _check_immersable(mesh)
     result = _immersion(mesh, k, method, averaging, ill_posed, progress)
-    check_surface(mesh, result).warn(stacklevel=2)
+    check_surface(mesh, result).warn()
     return result
 
 
@@ -156,7 +156,7 @@ def fair(mesh, iterations, *, method="auto", averaging="auto", ill_posed="warn",
     meshes = [mesh]
     for _ in tqdm(range(iterations), desc="fast fairing", disable=not progress):
         meshes.append(_immersion(meshes[-1], 1, method, averaging, ill_posed).mesh)
-    check_surface(mesh, meshes[-1]).warn(stacklevel=2)
+    check_surface(mesh, meshes[-1]).warn()
     return meshes
 
 

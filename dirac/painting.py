@@ -51,7 +51,7 @@ def paint_curvature(mesh, rho, *, operator="intrinsic", method="auto", averaging
     check_spin_operator(operator)
     result = DiracProblem(mesh, operator=operator, method=method, averaging=averaging,
                           ill_posed=ill_posed).paint(rho)
-    check_surface(mesh, result).warn(stacklevel=2)
+    check_surface(mesh, result).warn()
     return result
 
 
@@ -94,10 +94,8 @@ def transfer_curvature(source, target, *, operator="intrinsic", method="auto",
     check_spin_operator(operator)
     rho = _transfer_rho(source, mean_curvature_half_density(source),
                         mean_curvature_half_density(target), operator)
-    result = DiracProblem(source, operator=operator, method=method, averaging=averaging,
-                          ill_posed=ill_posed).paint(rho)
-    check_surface(source, result).warn(stacklevel=2)
-    return result
+    return paint_curvature(source, rho, operator=operator, method=method, averaging=averaging,
+                           ill_posed=ill_posed)
 
 
 def transfer_curvature_iterative(source, target, iterations=40, *, step=0.3,
@@ -151,5 +149,5 @@ def transfer_curvature_iterative(source, target, iterations=40, *, step=0.3,
         problem = DiracProblem(current, operator=operator, method=method,
                                averaging=averaging, ill_posed=ill_posed)
         meshes.append(problem.paint(_transfer_rho(current, h, h_step, operator)).mesh)
-    check_surface(source, meshes[-1]).warn(stacklevel=2)
+    check_surface(source, meshes[-1]).warn()
     return meshes

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .checks import check_same_faces
+from .checks import check_same_faces, outside_stacklevel
 from .metrics import mean_quasi_conformal_error
 from .spin import SpinTransformation
 
@@ -97,10 +97,15 @@ class SurfaceCheck:
         return text if not self.degenerate else (
             "the result is degenerate: " + "; ".join(self.reasons) + f" ({text})")
 
-    def warn(self, stacklevel=2):
-        """Issue a :class:`DegenerateSurfaceWarning` if the result is degenerate."""
+    def warn(self, stacklevel=None):
+        """Issue a :class:`DegenerateSurfaceWarning` if the result is degenerate.
+
+        ``stacklevel`` as in :func:`warnings.warn`, counted from the caller of
+        this method; by default the warning points at the first caller
+        outside the dirac package."""
         if self.degenerate:
-            warnings.warn(self.summary(), DegenerateSurfaceWarning, stacklevel=stacklevel + 1)
+            level = outside_stacklevel() if stacklevel is None else stacklevel + 1
+            warnings.warn(self.summary(), DegenerateSurfaceWarning, stacklevel=level)
         return self
 
 

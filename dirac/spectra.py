@@ -24,7 +24,6 @@ canonicalised against the right-multiplication ambiguity phi -> phi q
 p-th eigenfunction, shape (m, 4).
 """
 
-import sys
 import warnings
 from dataclasses import dataclass, replace
 
@@ -33,7 +32,13 @@ import scipy.sparse as sp
 from tqdm.auto import tqdm
 
 from . import quaternion as Q
-from .checks import check_array, check_choice, check_mesh, check_spin_operator
+from .checks import (
+    check_array,
+    check_choice,
+    check_mesh,
+    check_spin_operator,
+    outside_stacklevel,
+)
 from .eigensolver import ConvergenceError, J, eigenpairs, rayleigh_ritz
 from .linalg import FactorCache
 from .operators import averaging_matrix, dirac_operator, intrinsic_dirac, mass_matrix
@@ -196,14 +201,6 @@ def resolve_averaging(operator, averaging):
 
 def _operator_name(operator):
     return operator if isinstance(operator, str) else getattr(operator, "__name__", "custom")
-
-
-def _outside_stacklevel():
-    """The stacklevel of the first caller outside this package, for warnings."""
-    frame, level = sys._getframe(1), 1
-    while frame is not None and frame.f_globals.get("__name__", "").startswith("dirac."):
-        frame, level = frame.f_back, level + 1
-    return level
 
 
 # ----------------------------------------------------------------------
@@ -398,7 +395,7 @@ class DiracProblem:
                        "(or ill_posed='ignore' to ask for it on purpose)")
             if ill_posed == "raise":
                 raise ValueError(message)
-            warnings.warn(message, IllPosedWarning, stacklevel=_outside_stacklevel())
+            warnings.warn(message, IllPosedWarning, stacklevel=outside_stacklevel())
         self.mesh, self.operator, self.method = mesh, operator, method
         self.averaging = averaging if method == "vertex" else None
         self._D = dirac_operator(mesh, operator, form="complex").tocsr()

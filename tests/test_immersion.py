@@ -158,6 +158,7 @@ def test_crumpled_immersion_is_returned_with_a_warning():
     spin outputs accept tiny faces, it is returned, and the library says it
     is crumpled (the CLI refuses to write it, test_cli)."""
     woody = load_mesh("woody")
-    with pytest.warns(DegenerateSurfaceWarning, match="folded"):
+    with pytest.warns(DegenerateSurfaceWarning, match="folded") as record:
         result = dirac_immersion(woody, method="face")
     assert result.mesh.n_faces == woody.n_faces
+    assert record[0].filename == __file__                 # points at the caller's line
