@@ -10,10 +10,25 @@ from the graph alone. Measured against the geometric dissection this module
 used before (planes through the median of the node positions): on
 ``bunny_fine`` 18 % less fill and a 1.6x faster SuperLU factorisation, on
 ``icosphere(6)`` 9 % less fill and 1.1-1.3x faster, so that one is gone.
+
+METIS runs in a child Python process of its own. It draws its random choices
+from the C library's ``rand()``, one stream for the whole process, which it
+reseeds with ``srand(4321)`` at the start of each call: its order is a
+function of the graph only if no other thread calls ``rand()`` while it
+runs. libzmq's I/O threads do, twice for each reconnect attempt (the random
+part of the delay), and each socket of a Jupyter client whose kernel has
+gone retries every 0.1-0.2 s; the test process has such clients
+(``tests/test_figures.py`` runs notebooks with
+:func:`dirac.repro.figures.run_notebook` in it), and there two orders of one
+graph differed in about 1 test-suite run of 14. A seed in METIS's options
+cannot help, the stream is shared; a child process, without other threads,
+can. It costs about 0.1 s a call (orders are reused, :mod:`dirac.linalg`).
 """
 
+import subprocess
+import sys
+
 import numpy as np
-import pymetis
 import scipy.sparse as sp
 
 __all__ = ["nested_dissection"]
@@ -36,7 +51,8 @@ def nested_dissection(graph, block=1):
     -------
     order : (N,) int array
         A permutation: ``order[i]`` is the unknown eliminated i-th, so that
-        ``matrix[order][:, order]`` is the reordered matrix. Deterministic.
+        ``matrix[order][:, order]`` is the reordered matrix. A function of
+        the pattern and block alone, whatever else runs in the process.
     """
     graph = sp.csr_matrix(graph)
     if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
@@ -56,7 +72,32 @@ def nested_dissection(graph, block=1):
     if nodes.nnz == 0:                      # no edges: any order is fill-free
         order = np.arange(n)
     else:
-        adjacency = pymetis.CSRAdjacency(nodes.indptr.astype(np.int32),
-                                         nodes.indices.astype(np.int32))
-        order = np.asarray(pymetis.nested_dissection(adjacency)[0], dtype=np.int64)
+        order = _metis_order(nodes.indptr, nodes.indices)
     return (block * order[:, None] + np.arange(block)).ravel()
+
+
+# reads n, xadj (n + 1) and adjncy as int64 from stdin, writes the order
+_CHILD = """
+import array, sys
+import pymetis
+graph = array.array("q", sys.stdin.buffer.read())
+n = graph[0]
+adjacency = pymetis.CSRAdjacency(graph[1:n + 2], graph[n + 2:])
+order = pymetis.nested_dissection(adjacency)[0]
+sys.stdout.buffer.write(array.array("q", order).tobytes())
+"""
+
+
+def _metis_order(xadj, adjncy):
+    """METIS_NodeND's order of the graph (xadj, adjncy), computed in a child
+    process, where no other thread draws from the ``rand()`` that METIS
+    draws from (see the module docstring)."""
+    n = len(xadj) - 1
+    graph = np.concatenate([[n], xadj, adjncy]).astype(np.int64)
+    run = subprocess.run([sys.executable, "-c", _CHILD], input=graph.tobytes(),
+                         capture_output=True)
+    order = np.frombuffer(run.stdout, dtype=np.int64)
+    if run.returncode != 0 or order.size != n:
+        raise RuntimeError("METIS nested dissection failed in its child process:\n"
+                           + run.stderr.decode(errors="replace"))
+    return order.copy()

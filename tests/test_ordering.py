@@ -42,6 +42,30 @@ def test_is_a_deterministic_permutation():
     assert np.array_equal(order, nested_dissection(graph))
 
 
+def test_the_order_ignores_other_threads_drawing_from_rand():
+    # METIS draws from the C library's rand(), one stream for the process;
+    # libzmq's I/O thread draws from it at every reconnect attempt, here every
+    # 1 ms to a port nobody listens on (in the test process: Jupyter clients
+    # left by notebook runs). In-process, about 19 of 20 orders differed.
+    zmq = pytest.importorskip("zmq")
+    graph = grid_graph(30)
+    quiet = nested_dissection(graph)
+    context = zmq.Context()
+    try:
+        closed = context.socket(zmq.ROUTER)
+        port = closed.bind_to_random_port("tcp://127.0.0.1")
+        closed.close(linger=0)
+        for _ in range(2):
+            socket = context.socket(zmq.DEALER)
+            socket.setsockopt(zmq.LINGER, 0)
+            socket.setsockopt(zmq.RECONNECT_IVL, 1)
+            socket.connect(f"tcp://127.0.0.1:{port}")
+        orders = [nested_dissection(graph) for _ in range(5)]
+    finally:
+        context.destroy(linger=0)
+    assert all(np.array_equal(order, quiet) for order in orders)
+
+
 def test_keeps_blocks_together():
     # the complex form of a quaternionic matrix: unknowns 2i, 2i + 1 stay adjacent
     graph = sp.kron(grid_graph(12), np.ones((2, 2))).tocsr()
