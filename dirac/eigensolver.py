@@ -11,15 +11,19 @@ and spends most of its solves doing so.
   closed under J: each new vector u enters together with Ju, which costs no
   operator application, so each solve buys a whole quaternionic dimension.
   Blocks of several quaternionic vectors handle eigenvalues that are
-  degenerate even as quaternionic ones (symmetric meshes), and full
-  reorthogonalisation keeps the basis orthonormal.
+  degenerate even as quaternionic ones (symmetric meshes). Only one vector
+  of each pair is stored. Where the operator gives B OP U cheaply and
+  accurately (the spectra's ``OP = L^-1 R``, ``B = L``: it is R U), the
+  basis is kept semi-orthogonal by partial reorthogonalisation against a
+  random sketch of the basis; otherwise the loss of orthogonality is
+  measured on the whole basis in every block (see its Notes).
 * :func:`eigenpairs`, the driver used by :mod:`dirac.spectra` and the
   baselines: it factorises one Hermitian matrix of the pencil
-  (:func:`dirac.linalg.factorize`: CHOLMOD or SuperLU, METIS-ordered) and
-  runs the Lanczos on the inverted pencil (dense LAPACK for small ones),
-  with one BLAS thread (:func:`dirac.linalg.single_threaded`). A
-  :class:`FactorCache` passed to it keeps the factorisation for the next
-  call on the same matrix.
+  (:func:`dirac.linalg.factorize`, METIS-ordered, with the backend of
+  :func:`dirac.linalg.backend`) and runs the Lanczos on the inverted
+  pencil (dense LAPACK for small ones), with one BLAS thread
+  (:func:`dirac.linalg.single_threaded`). A :class:`FactorCache` passed to
+  it keeps the factorisation for the next call on the same matrix.
 """
 
 import numpy as np
@@ -28,15 +32,21 @@ import scipy.sparse as sp
 
 from .linalg import FactorCache, single_threaded
 
-__all__ = ["ConvergenceError", "FactorCache", "J", "eigenpairs", "quaternionic_eigsh",
-           "rayleigh_ritz"]
+__all__ = ["ConvergenceError", "FactorCache", "J", "dense_route", "eigenpairs",
+           "quaternionic_eigsh", "rayleigh_ritz"]
 
 _DENSE_LIMIT = 600          # complex unknowns below which dense LAPACK is used
-_BASIS_BYTES = 512 * 2**20  # memory for the Lanczos basis V and B V before restarts
-_ORTHOGONALITY = 1e-12      # largest B-inner product of a new Lanczos vector (relative
-#                             to its norm) with the basis left in place: far below the
-#                             semi-orthogonality (sqrt(eps), Simon 1984) that keeps the
-#                             Ritz values accurate to rounding
+_BASIS_BYTES = 256 * 2**20  # memory for the stored Lanczos basis before restarts
+_SEMI_ORTHOGONALITY = 1e-9  # largest estimated B-inner product of a new Lanczos vector
+#                             (relative to its norm) with the older basis: below the
+#                             semi-orthogonality (sqrt(eps) = 1.5e-8, Simon 1984) that keeps
+#                             the Ritz values accurate to rounding, by a margin for the
+#                             sketch's error
+_SKETCH = 8                 # random combinations of the basis that estimate that loss
+_ORTHOGONALITY = 1e-12      # the loss (measured) above which the whole basis is projected
+#                             off where B U is not trusted
+_CARRIED = 1e-11            # largest relative error of a B OP U given by apply_op that
+#                             is used (bunny_fine: 4e-13)
 
 
 def J(X):
@@ -45,6 +55,11 @@ def J(X):
     Y[0::2] = -np.conj(X[1::2])
     Y[1::2] = np.conj(X[0::2])
     return Y
+
+
+def _norms(U, BU):
+    """Squared B-norms of the columns of U, from U and B U."""
+    return np.real(np.sum(U.conj() * BU, axis=0))
 
 
 def _partner_coefficients(C):
@@ -85,7 +100,9 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
     apply_op : callable
         ``apply_op(U)`` applies the operator OP to the columns of a complex
         (n, c) array. OP must be self-adjoint in the inner product
-        ``<x, y> = x^H B y`` and commute with :func:`J`.
+        ``<x, y> = x^H B y`` and commute with :func:`J`. It may return the
+        pair ``(OP U, B OP U)`` where the second comes cheaply (``R U`` for
+        ``OP = L^-1 R`` and ``B = L``).
     apply_inner : callable
         ``apply_inner(U)`` applies the Hermitian B, positive definite on the
         range of OP (the basis starts there).
@@ -104,17 +121,18 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         gap to the rest of the spectrum, so 1e-6 gives eigenvalues to about
         1e-12 relative where that gap is of the order of the value.
     max_dim : int, optional
-        Largest basis (complex columns). Default: 8 times the wanted
-        columns (at least 400 more than them), less where V and B V would
-        exceed 512 MiB, but never less than twice the wanted columns plus
-        four blocks. A full basis is thick-restarted (Wu and Simon 2000):
-        it keeps the wanted Ritz vectors and one block more, J-closed, and
-        the last block; for k = 50, only meshes of some 18,000 vertices and
-        more restart (bunny_fine, 13,198 vertices, fills about 430 of its 635).
+        Largest basis (complex columns, each quaternionic one counting
+        twice). Default: 8 times the wanted columns (at least 400 more than
+        them), less where the stored basis would exceed 256 MiB, but never
+        less than twice the wanted columns plus four blocks. A full basis is
+        thick-restarted (Wu and Simon 2000): it keeps the wanted Ritz
+        vectors and one block more, J-closed, and the last block; for
+        k = 50, only meshes of some 20,000 vertices and more restart
+        (bunny_fine, 13,198 vertices, fills about 400 of its 635).
     max_restarts : int
         Restarts before giving up (0: give up when the basis is full).
     seed : int
-        Seed of the random start block.
+        Seed of the random start block and of the orthogonality sketch.
     progress : callable, optional
         ``progress(converged, k)`` with the number of converged quaternionic
         eigenpairs, whenever convergence is checked.
@@ -124,7 +142,9 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
     theta : (2 k,) float array
         Ritz values of largest magnitude, both copies of each.
     X : (n, 2 k) complex array
-        B-orthonormal Ritz vectors.
+        B-orthonormal Ritz vectors (to the semi-orthogonality of the basis
+        where it is kept semi-orthogonal: 1.4e-10 on bunny_fine), spanning a
+        J-closed space.
     applications : int
         How many vectors OP was applied to (one per quaternionic dimension).
 
@@ -134,75 +154,196 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         If the wanted eigenpairs do not converge within ``max_restarts``
         restarts; its ``values`` and ``vectors`` (n, p) are the Ritz pairs
         that did.
+
+    Notes
+    -----
+    The complex basis is (v_1, J v_1, v_2, J v_2, ...); only the v_i are
+    stored, and products with the partners come from them (J is
+    antiunitary: ``(J v)^H y = -conj(v^H J y)``), which halves the memory
+    of the basis and the traffic of every product with it.
+
+    Each new block is B-orthogonalised against the last two blocks, which
+    carry the Lanczos recurrence (their B V is kept for it), twice where the
+    first pass removed most of the norm (Daniel, Gragg, Kaufman and Stewart
+    1976). Against the older basis:
+
+    * where ``apply_op`` gives B OP U and it agrees with B applied to OP U
+      on the start block to :data:`_CARRIED` ("trusted"), only where the
+      basis would otherwise lose semi-orthogonality (partial
+      reorthogonalisation, Simon 1984): the loss is estimated by a sketch,
+      :data:`_SKETCH` Gaussian combinations of the older rows B v, whose
+      inner products with a new vector estimate the norm of its
+      coefficients on them; where the estimate exceeds
+      :data:`_SEMI_ORTHOGONALITY`, this block and the next are projected off
+      the whole basis, and the new block is orthonormalised by Cholesky QR.
+      Measured on bunny_fine, k = 52: the whole basis projected in 12 of
+      49 steps (before: measured in every step, projected in 23), the
+      eigenvalues those of full reorthogonalisation to 6e-14, the Ritz
+      vectors B-orthonormal to 1.4e-10.
+    * otherwise (B applied afresh to a vector loses digits where B is
+      ill-conditioned: the face problem of a flat mesh, eigenvalues over
+      four decades), as before: B V is kept for the whole basis, the loss is
+      measured on it in every block and removed where it exceeds
+      :data:`_ORTHOGONALITY`, and the new block is orthonormalised one
+      column at a time.
     """
     want = 2 * k
     b = int(block)
     if max_dim is None:
-        fits = _BASIS_BYTES // (2 * 16 * n)
+        fits = 2 * (_BASIS_BYTES // (16 * n))
         max_dim = max(min(max(8 * want, want + 400), fits), 2 * want + 8 * b)
-    max_dim = int(min(max_dim, n - 2 * b))
+    max_dim = int(min(max_dim, n - 2 * b)) // 2 * 2
     if want > max_dim:
         raise ValueError(f"{k} quaternionic eigenpairs do not fit in dimension {n}")
     rng = np.random.default_rng(seed)
-    # basis vectors are rows, so that every slice of the basis is contiguous;
-    # B V is kept beside V: B-inner products taken as (B v)^H u stay accurate
-    # where B is ill-conditioned and u large, those taken as v^H (B u) do not
-    try:
-        V = np.empty((max_dim + 2 * b, n), dtype=complex)
-        BV = np.empty_like(V)
+    # start inside the range of OP, where B is definite even if singular;
+    # a B OP U given by apply_op is used where it agrees with B applied to
+    # OP U on this block to _CARRIED (it holds only up to the solve's
+    # residual, which an ill-conditioned B, as in the face problem of a flat
+    # mesh with eigenvalues over four decades, makes large)
+    start = apply_op(rng.standard_normal((n, b)) + 1j * rng.standard_normal((n, b)))
+    U, BU = start if isinstance(start, tuple) else (start, None)
+    fresh = apply_inner(U)
+    trusted = BU is not None and bool(np.all(
+        np.linalg.norm(fresh - BU, axis=0) <= _CARRIED * np.linalg.norm(fresh, axis=0)))
+    rows = max_dim // 2 + b
+    try:                        # the v_i as rows: every slice of the basis is contiguous
+        Q = np.empty((rows, n), dtype=complex)
+        # where B OP U is not given or not trusted, B u is taken afresh and
+        # can lose digits on an ill-conditioned B: inner products with the
+        # whole basis are then taken as (B v)^H u, from B v kept for every v
+        BQ = None if trusted else np.empty_like(Q)
     except MemoryError:
-        raise MemoryError(f"the Lanczos basis of {max_dim + 2 * b} vectors of {n} complex "
-                          f"unknowns needs {2 * 16 * n * (max_dim + 2 * b) / 2**30:.2f} GiB; "
+        raise MemoryError(f"the Lanczos basis of {rows} vectors of {n} complex unknowns "
+                          f"needs {16 * n * rows * (1 if trusted else 2) / 2**30:.2f} GiB; "
                           "pass a smaller max_dim, or use a coarser mesh") from None
-    H = np.zeros((max_dim + 2 * b,) * 2, dtype=complex)
+    H = np.zeros((2 * rows,) * 2, dtype=complex)
+    # B V of the complex rows recent:m (the last two blocks), and the sketch
+    # G^T B V[:recent] of the rows before them
+    BV = np.empty((4 * b, n), dtype=complex)
+    sketch = np.zeros((_SKETCH, n), dtype=complex)
+    window = {"recent": 0}
+
+    def coefficients(rows_of, Y, lo, hi):
+        """The inner products w^H y of the complex rows lo:hi (even) of a
+        J-closed family (w_1, J w_1, ...) whose w_i are ``rows_of`` (Q: the
+        basis; BQ: B times it) with the columns of Y (n, c): rows 2i are
+        w_i^H y, rows 2i + 1 are (J w_i)^H y = -conj(w_i^H J y)."""
+        c = Y.shape[1]
+        P = (rows_of[lo // 2:hi // 2] @ np.concatenate([Y, J(Y)], axis=1).conj()).conj()
+        out = np.empty((hi - lo, c), dtype=complex)
+        out[0::2], out[1::2] = P[:, :c], -P[:, c:].conj()
+        return out
+
+    def combine(rows_of, C, lo, hi):
+        """The combination of the complex rows lo:hi of that family with
+        coefficients C (hi - lo, c): sum w_i c_2i + J(sum w_i conj(c_2i+1))."""
+        c = C.shape[1]
+        T = rows_of[lo // 2:hi // 2].T @ np.concatenate([C[0::2], C[1::2].conj()], axis=1)
+        return T[:, :c] + J(T[:, c:])
 
     def project(U, BU, lo, hi):
-        """B-orthogonal projection of U (columns, or one vector) off the rows
-        lo:hi of V by classical Gram-Schmidt; BU = B U is updated alongside
-        unless None. Returns U, BU and the coefficients."""
-        c = (BV[lo:hi] @ U.conj()).conj()         # conjugate the small side
-        U = U - V[lo:hi].T @ c
-        if BU is not None:
-            BU = BU - BV[lo:hi].T @ c
-        return U, BU, c
+        """B-orthogonal projection of the columns of U off the complex rows
+        lo:hi of the recent window (B U alongside, unless None). Returns U,
+        BU and the coefficients."""
+        kept = BV[lo - window["recent"]:hi - window["recent"]]
+        c = (kept @ U.conj()).conj()              # conjugate the small side
+        return U - combine(Q, c, lo, hi), None if BU is None else BU - kept.T @ c, c
+
+    def append(W, BW, m):
+        """The complex rows m:m + p of the basis become W's columns (in pairs
+        w, J w); the recent window moves on to the last two blocks, and the
+        rows leaving it join the sketch."""
+        p = W.shape[1]
+        recent = window["recent"]
+        keep = max(m + p - 4 * b, recent)
+        if keep > recent:
+            if trusted:
+                G = rng.standard_normal((keep - recent, _SKETCH))
+                sketch[:] += G.T @ BV[:keep - recent]
+            BV[:m - keep] = BV[keep - recent:m - recent]
+            window["recent"] = keep
+        Q[m // 2:(m + p) // 2] = W[:, 0::2].T
+        if BQ is not None:
+            BQ[m // 2:(m + p) // 2] = BW[:, 0::2].T
+        BV[m - keep:m - keep + p] = BW.T
+        return m + p
+
+    def apply(U):
+        """OP U, and B OP U where it is given and trusted (else None)."""
+        out = apply_op(U)
+        return out if trusted else (out[0] if isinstance(out, tuple) else out, None)
 
     def extend(U, BU, m):
-        """Append the J-closure of U's columns (already orthogonal to V[:m])
-        as B-orthonormal rows; returns the new basis size. B U is carried
-        along the projections (B commutes with J) and taken afresh only for a
-        column that lost more than half of its norm to them, where the
-        carried one would have lost digits."""
-        cols = m
-        U, BU = np.asfortranarray(U), np.asfortranarray(BU)
-        for u, bu in zip(U.T, BU.T):
-            size = np.sqrt(abs(np.vdot(u, bu))) + 1e-300
-            for _ in range(2):
-                u, bu, _ = project(u, bu, m, cols)
-            left = np.sqrt(abs(np.vdot(u, bu)))
-            if left <= 1e-10 * size:
-                # an invariant subspace: continue with a random direction
-                u = rng.standard_normal(n) + 1j * rng.standard_normal(n)
-                for _ in range(2):
-                    u, _, _ = project(u, None, 0, cols)
-            if left <= 0.5 * size:
-                bu = apply_inner(u[:, None])[:, 0]
-            nrm = np.sqrt(abs(np.vdot(u, bu)))
-            V[cols], BV[cols] = u / nrm, bu / nrm
-            V[cols + 1], BV[cols + 1] = J(V[cols]), J(BV[cols])
-            cols += 2
-        return cols
+        """Append a B-orthonormal basis of the J-closure of span(U) (U is
+        B-orthogonal to V[:m]). Cholesky QR of [u_1, J u_1, u_2, J u_2,
+        ...], whose Gram matrix is quaternionic, and so is its Cholesky
+        factor: the new vectors come in pairs (v, J v). A second pass where
+        the first could leave an error above 1e-13 (eps times the squared
+        condition number; on bunny_fine the first left at most 1.4e-15, so
+        it never ran). Returns the new basis size."""
+        if not trusted:         # the Gram matrix needs an accurate B U
+            return extend_by_columns(U, BU, m)
+        c = U.shape[1]
+        W, BW = np.empty((n, 2 * c), dtype=complex), np.empty((n, 2 * c), dtype=complex)
+        W[:, 0::2], W[:, 1::2], BW[:, 0::2], BW[:, 1::2] = U, J(U), BU, J(BU)
+        for _ in range(2):
+            G = W.conj().T @ BW
+            g = np.real(np.diag(G))
+            try:
+                Rc = np.linalg.cholesky(0.5 * (G + G.conj().T)).conj().T
+            except np.linalg.LinAlgError:
+                return extend_by_columns(U, BU, m)
+            kept = np.real(np.diag(Rc))[0::2] / np.sqrt(g[0::2])
+            if np.any(kept <= 1e-5):    # a column (nearly) in the span of the others
+                return extend_by_columns(U, BU, m)
+            inverse = sla_dense.solve_triangular(Rc, np.eye(2 * c))
+            W, BW = W @ inverse, BW @ inverse
+            if 2 * c * np.finfo(float).eps / kept.min() ** 2 <= 1e-13:
+                break
+        BW[:, 1::2] = J(BW[:, 0::2])
+        return append(W, BW, m)
 
-    def ritz_vectors(Y):
-        """V[:m] Y, formed in the first rows of V (a slab of columns at a
-        time) once B V is released, then copied out: no third basis-sized
-        array beside V and B V."""
-        nonlocal BV
-        BV = None
+    def extend_by_columns(U, BU, m):
+        """:func:`extend` one column at a time: each is projected off the
+        new rows before it (twice), B u is taken afresh for a column that
+        lost more than half of its B-norm there, and a column left with
+        less than 1e-10 of it (an invariant subspace) is replaced by a
+        random direction projected off the whole basis. Robust where B is
+        ill-conditioned."""
+        start = m
+        for u, bu in zip(U.T, BU.T):
+            u, bu = u[:, None], bu[:, None]
+            entry = np.sqrt(abs(np.vdot(u, bu))) + 1e-300
+            for _ in range(2):
+                u, bu, _ = project(u, bu, start, m)
+            left = np.sqrt(abs(np.vdot(u, bu)))
+            if left <= 1e-10 * entry:
+                u = rng.standard_normal((n, 1)) + 1j * rng.standard_normal((n, 1))
+                for _ in range(2):
+                    c = (coefficients(Q, apply_inner(u), 0, m) if BQ is None
+                         else coefficients(BQ, u, 0, m))
+                    u = u - combine(Q, c, 0, m)
+                bu = apply_inner(u)
+            elif left <= 0.5 * entry:
+                bu = apply_inner(u)
+            nrm = np.sqrt(abs(np.vdot(u, bu)))
+            m = append(np.concatenate([u, J(u)], axis=1) / nrm,
+                       np.concatenate([bu, J(bu)], axis=1) / nrm, m)
+        return m
+
+    def ritz_vectors(Y, m):
+        """V[:m] Y (n, p), formed a slab of unknowns at a time in the first p
+        rows of Q where they fit (with the default max_dim they do), and
+        returned as a view."""
         p = Y.shape[1]
-        for lo_col in range(0, n, 8192):
+        out = Q if p <= Q.shape[0] else np.empty((p, n), dtype=complex)
+        Y2 = np.concatenate([Y[0::2], Y[1::2].conj()], axis=1)
+        for lo_col in range(0, n, 8192):        # even: J acts within the slab
             cols = slice(lo_col, lo_col + 8192)
-            V[:p, cols] = Y.T @ V[:Y.shape[0], cols]
-        return np.array(V[:p].T)
+            T = Q[:m // 2, cols].T @ Y2
+            out[:p, cols] = (T[:, :p] + J(T[:, p:])).T
+        return out[:p].T
 
     def restart(m, m_new):
         """Thick restart: the wanted Ritz vectors of V[:m] and one block more
@@ -227,15 +368,24 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         r = m_new - m
         coupling = H[m:m_new, :m] @ Yp
         small = Yp.conj().T @ (0.5 * (H[:m, :m] + H[:m, :m].conj().T)) @ Yp
-        for lo_col in range(0, n, 8192):        # rotate in place, a slab at a time
-            cols = slice(lo_col, lo_col + 8192)
-            V[:p, cols] = Yp.T @ V[:m, cols]
-            BV[:p, cols] = Yp.T @ BV[:m, cols]
-        V[p:p + r], BV[p:p + r] = V[m:m_new], BV[m:m_new]
+        # the new v_j are V[:m] y_2j; rotated in place, a slab at a time
+        Y2 = np.concatenate([Yp[0::2, 0::2], Yp[1::2, 0::2].conj()], axis=1)
+        for rows_of in (Q,) if BQ is None else (Q, BQ):
+            for lo_col in range(0, n, 8192):
+                cols = slice(lo_col, lo_col + 8192)
+                T = rows_of[:m // 2, cols].T @ Y2
+                rows_of[:p // 2, cols] = (T[:, :p // 2] + J(T[:, p // 2:])).T
+            rows_of[p // 2:(p + r) // 2] = rows_of[m // 2:m_new // 2]
         H[:m_new, :m_new] = 0.0
         H[:p, :p] = small
         H[p:p + r, :p] = coupling
         H[:p, p:p + r] = coupling.conj().T
+        # the window keeps the residual block; the sketch is made afresh
+        BV[:r] = BV[m - window["recent"]:m_new - window["recent"]]
+        if trusted:
+            G = rng.standard_normal((p, _SKETCH))
+            sketch[:] = apply_inner(combine(Q, G, 0, p)).T
+        window["recent"] = p
         return p, p + r
 
     def ritz(m, m_new, lo, hi):
@@ -245,62 +395,75 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         resid = np.linalg.norm(H[m:m_new, lo:hi] @ Y[lo:hi, order], axis=0)
         return theta[order], Y[:, order], resid <= tol * np.abs(theta[order])
 
-    # start inside the range of OP, where B is definite even if singular
-    start = apply_op(rng.standard_normal((n, b)) + 1j * rng.standard_normal((n, b)))
-    m = extend(start, apply_inner(start), 0)
+    m = extend(U, fresh, 0)
     lo, applications, restarts = 0, b, 0
     next_check = want + 2 * b
+    whole = 0                 # blocks still to be projected off the whole basis
     while True:
         hi = m
-        U = apply_op(V[lo:hi:2].T)
+        U, BU = apply(Q[lo // 2:hi // 2].T)
         applications += U.shape[1]
-        # The last two blocks carry the Lanczos coefficients and remove most
-        # of U. Its coefficients on the whole basis then measure the loss of
-        # orthogonality: the projection off the whole basis runs only where
-        # one of them exceeds _ORTHOGONALITY times U's norm, and once more
-        # where it removed more than half of the norm (the criterion of
-        # Daniel, Gragg, Kaufman and Stewart, 1976). Measured on bunny_fine,
-        # k = 50: projected every block, the loss stays below 5e-15; left
-        # alone, it grows about tenfold a block, so the projection runs in 23
-        # of 52 blocks; never projected, the basis loses orthogonality
-        # altogether (tests/test_eigensolver.py).
         C = np.zeros((m, b), dtype=complex)
-        recent = max(lo - 2 * b, 0)
-        U, _, C[recent:] = project(U, None, recent, m)
-        BU = apply_inner(U)
-        c = (BV[:m] @ U.conj()).conj()
-        norms = np.real(np.sum(U.conj() * BU, axis=0))
-        if np.any(np.sum(abs(c) ** 2, axis=0) > _ORTHOGONALITY ** 2 * norms):
-            U, BU = U - V[:m].T @ c, BU - BV[:m].T @ c
+        recent = window["recent"]
+        U, BU, C[recent:] = project(U, BU, recent, m)
+        if trusted:
+            # the last two blocks: a second pass where the first removed
+            # most of the norm (Daniel, Gragg, Kaufman and Stewart 1976); the
+            # older rows where the sketch says so (partial reorthogonalisation)
+            if np.any(_norms(U, BU) < np.sum(abs(C[recent:]) ** 2, axis=0)):
+                U, BU, c = project(U, BU, recent, m)
+                C[recent:] += c
+            if not whole and recent:
+                loss = np.sum(np.abs(sketch @ U.conj()) ** 2, axis=0) / _SKETCH
+                whole = 2 if np.any(loss > _SEMI_ORTHOGONALITY ** 2 * _norms(U, BU)) else 0
+            c = coefficients(Q, BU, 0, m) if whole else None
+            whole = max(whole - 1, 0)
+        else:
+            # B U afresh after the projection, which cancels digits; the
+            # loss measured on the whole basis, and removed where it exceeds
+            # _ORTHOGONALITY (robust where B is ill-conditioned)
+            BU = apply_inner(U)
+            c = coefficients(BQ, U, 0, m)
+            if not np.any(np.sum(abs(c) ** 2, axis=0) > _ORTHOGONALITY ** 2 * _norms(U, BU)):
+                c = None
+        for _ in range(2):                       # off the whole basis, twice if need be
+            if c is None:
+                break
+            U = U - combine(Q, c, 0, m)
+            BU = apply_inner(U) if trusted else BU - combine(BQ, c, 0, m)
             C += c
-            if np.any(np.real(np.sum(U.conj() * BU, axis=0)) < np.sum(abs(c) ** 2, axis=0)):
-                U, BU, c = project(U, BU, 0, m)
-                C += c
+            if np.all(_norms(U, BU) >= np.sum(abs(c) ** 2, axis=0)):
+                break
+            c = coefficients(Q, BU, 0, m) if trusted else coefficients(BQ, U, 0, m)
         H[:m, lo:hi:2] = C
         H[:m, lo + 1:hi:2] = _partner_coefficients(C)
         m_new = extend(U, BU, m)
-        c = (BV[m:m_new] @ U.conj()).conj()
+        new = BV[m - window["recent"]:m_new - window["recent"]]
+        c = (new @ U.conj()).conj()
         H[m:m_new, lo:hi:2] = c
         H[m:m_new, lo + 1:hi:2] = _partner_coefficients(c)
-        # Rayleigh-Ritz on V[:m] (the residual lives in the new block),
-        # every time the basis has grown by a tenth
+        # Rayleigh-Ritz on V[:m] (the residual lives in the new block) every
+        # time the basis has grown by a tenth, and every block once most of
+        # the wanted pairs have converged
         if m >= next_check:
             theta, Y, converged = ritz(m, m_new, lo, hi)
             if progress is not None:
                 progress(int(converged.sum()) // 2, k)
             if np.all(converged):
-                return theta, ritz_vectors(Y), applications
-            next_check = m + max(2 * b, m // 10)
-        if m_new + 2 * b > V.shape[0]:
+                return theta, ritz_vectors(Y, m), applications
+            close = converged.sum() >= 0.8 * want
+            next_check = m + (2 * b if close else max(2 * b, m // 10))
+        if m_new + 2 * b > 2 * rows:
             if restarts == max_restarts or want + 6 * b > max_dim:
                 theta, Y, converged = ritz(m, m_new, lo, hi)
                 raise ConvergenceError(f"no convergence of {k} quaternionic eigenpairs "
                                        f"within a basis of {m_new} complex vectors and "
                                        f"{restarts} restarts",
-                                       theta[converged], V[:m].T @ Y[:, converged])
+                                       theta[converged], ritz_vectors(Y[:, converged], m).copy())
             m, m_new = restart(m, m_new)
             restarts += 1
             next_check = m_new
+            whole = 2                   # the first blocks couple to all kept vectors
         lo, m = m, m_new
 
 
@@ -352,13 +515,20 @@ def eigenpairs(Aop, Bop, k, what, sigma=None, definite_shift=False, regulariser=
     """
     n = Aop.shape[0]
     with single_threaded():
-        if n > _DENSE_LIMIT and not dense:
+        if not dense_route(n, dense):
             return _sparse_eigenpairs(Aop, Bop, k, what, sigma, definite_shift, regulariser,
                                       cache, progress)
         t, X = _dense_eigenpairs(Aop, Bop, k, sigma, regulariser)
     if progress is not None:
         progress(k, k)
     return t, X
+
+
+def dense_route(n, dense=False):
+    """Whether :func:`eigenpairs` solves a pencil of n complex unknowns by
+    dense LAPACK (asked for, or below 600 unknowns) rather than by the
+    Lanczos, whose eigenvectors span a J-closed space exactly."""
+    return dense or n <= _DENSE_LIMIT
 
 
 def _dense_eigenpairs(Aop, Bop, k, sigma, regulariser):
@@ -389,8 +559,13 @@ def _sparse_eigenpairs(Aop, Bop, k, what, sigma, definite_shift, regulariser, ca
         R = Bop if regulariser is None else regulariser
         factored, definite = Aop - sigma * R, definite_shift
     factor = (FactorCache() if cache is None else cache).factor(factored, definite)
-    right = Aop if sigma is None else Bop
-    op = lambda X: factor.solve(right @ X)         # noqa: E731
+    if sigma is None:           # OP = Bop^-1 Aop, whose image Bop carries is Aop X
+        def op(X):
+            AX = Aop @ X
+            return factor.solve(AX), AX
+    else:
+        def op(X):
+            return factor.solve(Bop @ X)
     try:
         theta, X, _ = quaternionic_eigsh(op, Bop.__matmul__, n, k, progress=progress)
     except ConvergenceError as err:

@@ -20,6 +20,7 @@ import ctypes
 import importlib.metadata
 import os
 import threading
+import weakref
 
 import numpy as np
 import scipy.sparse as sp
@@ -98,48 +99,23 @@ class PardisoFactor:
     """
 
     def __init__(self, matrix):
-        self._lib = _library()
         kind = "c" if matrix.dtype.kind == "c" else "f"
         self._dtype = np.complex128 if kind == "c" else np.float64
-        self._mtype = _MTYPE[kind]
         upper = sp.triu(sp.csr_matrix(matrix, dtype=self._dtype), format="csr")
         upper.sort_indices()
-        n = upper.shape[0]
-        # PARDISO reads these arrays again in every solve: keep them
-        self._a = np.ascontiguousarray(upper.data)
-        self._ia = np.ascontiguousarray(upper.indptr, dtype=np.int32)
-        self._ja = np.ascontiguousarray(upper.indices, dtype=np.int32)
-        self._perm = np.arange(n, dtype=np.int32)
-        self._pt = np.zeros(64, dtype=np.int64)         # the solver's handle
-        self._iparm = np.zeros(64, dtype=np.int32)
-        self._iparm[[0, 4, 17, 34]] = (1, 1, -1, 1)    # own iparm, given order,
-        #                                                 report nnz, 0-based
-        self._n = n
-        self._call(12, *self._dummies())  # analyse + factorise
-        self.nnz = int(self._iparm[17])
-
-    def _dummies(self):
-        return np.zeros(1, self._dtype), np.zeros(1, self._dtype), 1
-
-    def _call(self, phase, b, x, nrhs):
-        c = ctypes.c_int32
-        error = c(0)
-        previous = self._lib.MKL_Set_Num_Threads_Local(ctypes.c_int(1))
+        self._n = upper.shape[0]
+        self._handle = _Handle(upper, _MTYPE[kind])
+        dummies = np.zeros(1, self._dtype), np.zeros(1, self._dtype), 1
+        # weakref.finalize frees PARDISO's memory when the factor goes, and
+        # at exit while numpy and ctypes still work (a __del__ met
+        # "sys.meta_path is None" there)
+        self._free = weakref.finalize(self, self._handle.call, -1, *dummies)
         try:
-            self._lib.pardiso(_pointer(self._pt), ctypes.byref(c(1)), ctypes.byref(c(1)),
-                              ctypes.byref(c(self._mtype)), ctypes.byref(c(phase)),
-                              ctypes.byref(c(self._n)), _pointer(self._a), _pointer(self._ia),
-                              _pointer(self._ja), _pointer(self._perm), ctypes.byref(c(nrhs)),
-                              _pointer(self._iparm), ctypes.byref(c(0)), _pointer(b),
-                              _pointer(x), ctypes.byref(error))
-        finally:
-            self._lib.MKL_Set_Num_Threads_Local(ctypes.c_int(previous))
-        if error.value == -4:
-            raise ValueError("the matrix is not positive definite (PARDISO error -4)")
-        if error.value == -2:
-            raise MemoryError("PARDISO ran out of memory while factorising")
-        if error.value != 0:
-            raise RuntimeError(f"PARDISO failed with error {error.value} in phase {phase}")
+            self._handle.call(12, *dummies)                 # analyse + factorise
+        except Exception:
+            self._free()
+            raise
+        self.nnz = int(self._handle.iparm[17])
 
     def solve(self, b):
         """``A^{-1} b`` for b of shape (N,) or (N, c)."""
@@ -148,12 +124,46 @@ class PardisoFactor:
             return self.solve(b.real) + 1j * self.solve(b.imag)
         rhs = np.asfortranarray(b.reshape(self._n, -1), dtype=self._dtype)
         x = np.empty_like(rhs, order="F")
-        self._call(33, rhs, x, rhs.shape[1])
+        self._handle.call(33, rhs, x, rhs.shape[1])
         return x.reshape(b.shape)
 
-    def __del__(self):
-        if getattr(self, "_pt", None) is not None and self._pt.any():
-            try:
-                self._call(-1, *self._dummies())
-            except Exception:           # noqa: BLE001 - interpreter shutdown
-                pass
+    def release(self):
+        """Free PARDISO's memory of this factor (phase -1) now; otherwise it
+        is freed when the factor is garbage-collected, or at exit."""
+        self._free()
+
+
+class _Handle:
+    """PARDISO's handle of one factorisation and the arrays it reads again in
+    every solve (kept alive here)."""
+
+    def __init__(self, upper, mtype):
+        self.lib, self.mtype, self.n = _library(), mtype, upper.shape[0]
+        self.a = np.ascontiguousarray(upper.data)
+        self.ia = np.ascontiguousarray(upper.indptr, dtype=np.int32)
+        self.ja = np.ascontiguousarray(upper.indices, dtype=np.int32)
+        self.perm = np.arange(self.n, dtype=np.int32)
+        self.pt = np.zeros(64, dtype=np.int64)          # the solver's handle
+        self.iparm = np.zeros(64, dtype=np.int32)
+        self.iparm[[0, 4, 17, 34]] = (1, 1, -1, 1)     # own iparm, given order,
+        #                                                 report nnz, 0-based
+
+    def call(self, phase, b, x, nrhs):
+        c = ctypes.c_int32
+        error = c(0)
+        previous = self.lib.MKL_Set_Num_Threads_Local(ctypes.c_int(1))
+        try:
+            self.lib.pardiso(_pointer(self.pt), ctypes.byref(c(1)), ctypes.byref(c(1)),
+                             ctypes.byref(c(self.mtype)), ctypes.byref(c(phase)),
+                             ctypes.byref(c(self.n)), _pointer(self.a), _pointer(self.ia),
+                             _pointer(self.ja), _pointer(self.perm), ctypes.byref(c(nrhs)),
+                             _pointer(self.iparm), ctypes.byref(c(0)), _pointer(b),
+                             _pointer(x), ctypes.byref(error))
+        finally:
+            self.lib.MKL_Set_Num_Threads_Local(ctypes.c_int(previous))
+        if error.value == -4:
+            raise ValueError("the matrix is not positive definite (PARDISO error -4)")
+        if error.value == -2:
+            raise MemoryError("PARDISO ran out of memory while factorising")
+        if error.value != 0:
+            raise RuntimeError(f"PARDISO failed with error {error.value} in phase {phase}")

@@ -39,7 +39,7 @@ from .checks import (
     check_spin_operator,
     outside_stacklevel,
 )
-from .eigensolver import ConvergenceError, eigenpairs, rayleigh_ritz
+from .eigensolver import ConvergenceError, dense_route, eigenpairs, rayleigh_ritz
 from .linalg import FactorCache
 from .operators import averaging_matrix, dirac_operator, intrinsic_dirac, mass_matrix
 from .spin import _transform as _spin_transform
@@ -619,10 +619,10 @@ class DiracProblem:
 
         while need > 0:
             count = min(count, size // 2 - 1)
+            dense = 8 * count >= size and size <= DENSE_MAX
             mu, X = eigenpairs(R, Lreg, count,
                                f"the {method} problem (Eq. {26 if method == 'vertex' else 25})",
-                               cache=self._cache, progress=report,
-                               dense=8 * count >= size and size <= DENSE_MAX)
+                               cache=self._cache, progress=report, dense=dense)
             # drop vectors whose face values vanish (A x ~ 0, e.g. the
             # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
             # there and their "eigenvalues" only reflect the regularisation
@@ -630,12 +630,12 @@ class DiracProblem:
             full = np.real(np.sum(X.conj() * (self._N_lumped @ X), axis=0))
             good = face_part > 0.05 * full
             if good.sum() >= 2 * need or count >= size // 2 - 1:
-                X = X[:, good]
+                X = X if good.all() else X[:, good]
                 break
             count += need + (~good).sum() // 2
         bar.close()
-        # a large factor gives its memory to the final Rayleigh-Ritz step (a
-        # later call on this problem then refactorises, in the remembered order)
+        # a large factor gives its memory to what follows (a later call on
+        # this problem then refactorises, in the remembered order)
         self._cache.release(larger_than=KEEP_FACTOR_BYTES)
         if harmonic.shape[1]:
             X = np.concatenate([X, harmonic], axis=1)
@@ -644,15 +644,19 @@ class DiracProblem:
             if kernel.shape[1]:          # keep the refinement off the kernel
                 BK = self._N_lumped @ kernel
                 X = X - kernel @ np.linalg.solve(kernel.conj().T @ BK, BK.conj().T @ X)
-            # Rayleigh-Ritz on the J-closure of span(X): exact Kramers pairs
-            # whatever the accuracy of X (the dense solver's copies differ by
-            # up to 1e-5 on ill-conditioned pencils); on faces, with D itself,
+            # Rayleigh-Ritz on the J-closure of span(X): on faces with D itself,
             # which undoes the squared condition number of D M^-1 D and
-            # restores the small eigenvalues
+            # restores the small eigenvalues; on vertices after the dense
+            # solver, whose copies of an eigenvalue differ by up to 1e-5 on
+            # ill-conditioned pencils (the Lanczos's span is J-closed already,
+            # and its Ritz values are those of this step)
             if method == "face":
                 lam, X = rayleigh_ritz(B, self._M, X, j_closure=True)
             else:
-                mu, X = rayleigh_ritz(R, Lreg, X, j_closure=True)
+                if dense_route(size, dense):
+                    mu, X = rayleigh_ritz(R, Lreg, X, j_closure=True)
+                else:
+                    mu = mu[good]
                 lam = 1.0 / mu
         lam = np.concatenate([np.zeros(kernel.shape[1]), lam])
         X = np.concatenate([kernel, X], axis=1)

@@ -148,28 +148,67 @@ def test_thick_restart_on_a_mesh_pencil_agrees_with_no_restart():
     assert np.allclose(X_rest @ (X_rest.conj().T @ (L @ X_full)), X_full, atol=1e-6)
 
 
-def test_skipped_projections_keep_the_basis_orthogonal(monkeypatch):
-    # the projection off the whole basis runs only where the new block's
-    # coefficients on it exceed _ORTHOGONALITY. A long run (12 wanted pairs
-    # spread over [1, 3] above a bulk in [-0.9, 0.9]: some 140 applications):
-    # the default finds the known eigenvalues to 1e-10 with an orthonormal
-    # basis, like projecting always (threshold 0); never projecting
-    # (threshold 1) loses orthogonality altogether (Gram error near 1) and
-    # the eigenvalues with it, so the criterion is what keeps them
+@pytest.mark.parametrize("carried", [False, True])
+def test_skipped_projections_keep_the_basis_orthogonal(monkeypatch, carried):
+    # the projection off the whole basis runs only where the new block's loss
+    # of orthogonality on it exceeds a threshold: measured (_ORTHOGONALITY)
+    # where B OP U is not given, estimated by the sketch (_SEMI_ORTHOGONALITY)
+    # where it is given and trusted. A long run (12 wanted pairs spread over
+    # [1, 3] above a bulk in [-0.9, 0.9]: some 140 applications): the default
+    # finds the known eigenvalues to 1e-10 with a basis orthonormal to
+    # semi-orthogonality, like projecting always (threshold 0); never
+    # projecting (threshold 1) loses orthogonality altogether (Gram error
+    # near 1) and the eigenvalues with it, so the criterion is what keeps them
     from dirac import eigensolver
     rng = np.random.default_rng(7)
     n = 500
     values = np.concatenate([np.linspace(1.0, 3.0, 12), rng.uniform(-0.9, 0.9, n - 12)])
     H = random_hermitian_quaternionic(n, rng, values)
     wanted = np.sort(np.repeat(values[:12], 2))
+    name = "_SEMI_ORTHOGONALITY" if carried else "_ORTHOGONALITY"
+    op = (lambda U: (H @ U, H @ U)) if carried else (lambda U: H @ U)   # noqa: E731
     out = {}
-    for threshold in (0.0, eigensolver._ORTHOGONALITY, 1.0):
-        monkeypatch.setattr(eigensolver, "_ORTHOGONALITY", threshold)
-        theta, X, _ = quaternionic_eigsh(lambda U: H @ U, lambda U: U, 2 * n, 12)
+    for threshold in (0.0, getattr(eigensolver, name), 1.0):
+        monkeypatch.setattr(eigensolver, name, threshold)
+        theta, X, _ = quaternionic_eigsh(op, lambda U: U, 2 * n, 12)
         out[threshold] = (np.abs(np.sort(theta) - wanted).max(),
                           np.abs(X.conj().T @ X - np.eye(24)).max())
     (err_always, gram_always), (err_default, gram_default), (err_never, gram_never) = \
         out.values()
     assert err_always < 1e-10 and err_default < 1e-10
-    assert gram_always < 1e-10 and gram_default < 1e-10
+    assert gram_always < 1e-10 and gram_default < 1e-8
     assert gram_never > 0.1 and err_never > 0.1
+
+
+def test_a_wrong_image_under_B_is_not_trusted():
+    # apply_op may give B OP U; it is used only if it agrees with B applied to
+    # OP U on the start block. Given wrong by 1e-6 (as a solve on an
+    # ill-conditioned B gives it), it must be ignored: the eigenpairs stay
+    # those of the dense solver and the vectors B-orthonormal
+    rng = np.random.default_rng(8)
+    n = 200
+    H = random_hermitian_quaternionic(n, rng)
+    Bq = random_hermitian_quaternionic(n, rng)
+    B = Bq @ Bq.conj().T / n + np.eye(2 * n)
+    Binv = np.linalg.inv(B)
+    OP = Binv @ H                                   # B-self-adjoint, commutes with J
+    dense = la.eigh(H, B, eigvals_only=True)
+    wanted = np.sort(dense[np.argsort(-np.abs(dense))][:12])
+    for scale in (1.0, 1.0 + 1e-6):
+        theta, X, _ = quaternionic_eigsh(lambda U: (OP @ U, scale * (H @ U)),  # noqa: B023
+                                         lambda U: B @ U, 2 * n, 6)
+        assert np.abs(np.sort(theta) - wanted).max() < 1e-10
+        assert np.abs(X.conj().T @ B @ X - np.eye(12)).max() < 1e-8
+
+
+@pytest.mark.parametrize("carried", [False, True])
+def test_eigenvectors_span_a_J_closed_space(carried):
+    # each quaternionic eigenvalue's two copies span {x, J x}: J X lies in
+    # span(X), so that the spectrum's quaternionic basis is exact
+    rng = np.random.default_rng(9)
+    n = 150
+    H = random_hermitian_quaternionic(n, rng)
+    op = (lambda U: (H @ U, H @ U)) if carried else (lambda U: H @ U)   # noqa: E731
+    _, X, _ = quaternionic_eigsh(op, lambda U: U, 2 * n, 6)
+    JX = J(X)
+    assert np.linalg.norm(JX - X @ (X.conj().T @ JX)) < 1e-8 * np.linalg.norm(JX)
