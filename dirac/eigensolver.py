@@ -126,9 +126,10 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         them), less where the stored basis would exceed 256 MiB, but never
         less than twice the wanted columns plus four blocks. A full basis is
         thick-restarted (Wu and Simon 2000): it keeps the wanted Ritz
-        vectors and one block more, J-closed, and the last block; for
-        k = 50, only meshes of some 20,000 vertices and more restart
-        (bunny_fine, 13,198 vertices, fills about 400 of its 635).
+        vectors and one block more, J-closed, and the last block. For
+        k = 50 the Lanczos needs some 400 columns, whatever the mesh
+        (bunny_fine: 400 of its 832), so only meshes of some 40,000
+        vertices and more restart (icosphere(6): 408 columns).
     max_restarts : int
         Restarts before giving up (0: give up when the basis is full).
     seed : int
@@ -218,9 +219,9 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
                           f"needs {16 * n * rows * (1 if trusted else 2) / 2**30:.2f} GiB; "
                           "pass a smaller max_dim, or use a coarser mesh") from None
     H = np.zeros((2 * rows,) * 2, dtype=complex)
-    # B V of the complex rows recent:m (the last two blocks), and the sketch
-    # G^T B V[:recent] of the rows before them
-    BV = np.empty((4 * b, n), dtype=complex)
+    # V and B V of the complex rows recent:m (the last two blocks), and the
+    # sketch G^T B V[:recent] of the rows before them
+    VW, BV = np.empty((4 * b, n), dtype=complex), np.empty((4 * b, n), dtype=complex)
     sketch = np.zeros((_SKETCH, n), dtype=complex)
     window = {"recent": 0}
 
@@ -246,9 +247,9 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         """B-orthogonal projection of the columns of U off the complex rows
         lo:hi of the recent window (B U alongside, unless None). Returns U,
         BU and the coefficients."""
-        kept = BV[lo - window["recent"]:hi - window["recent"]]
-        c = (kept @ U.conj()).conj()              # conjugate the small side
-        return U - combine(Q, c, lo, hi), None if BU is None else BU - kept.T @ c, c
+        rows = slice(lo - window["recent"], hi - window["recent"])
+        c = (BV[rows] @ U.conj()).conj()          # conjugate the small side
+        return U - VW[rows].T @ c, None if BU is None else BU - BV[rows].T @ c, c
 
     def append(W, BW, m):
         """The complex rows m:m + p of the basis become W's columns (in pairs
@@ -261,12 +262,13 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
             if trusted:
                 G = rng.standard_normal((keep - recent, _SKETCH))
                 sketch[:] += G.T @ BV[:keep - recent]
+            VW[:m - keep] = VW[keep - recent:m - recent]
             BV[:m - keep] = BV[keep - recent:m - recent]
             window["recent"] = keep
         Q[m // 2:(m + p) // 2] = W[:, 0::2].T
         if BQ is not None:
             BQ[m // 2:(m + p) // 2] = BW[:, 0::2].T
-        BV[m - keep:m - keep + p] = BW.T
+        VW[m - keep:m - keep + p], BV[m - keep:m - keep + p] = W.T, BW.T
         return m + p
 
     def apply(U):
@@ -301,7 +303,7 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
             W, BW = W @ inverse, BW @ inverse
             if 2 * c * np.finfo(float).eps / kept.min() ** 2 <= 1e-13:
                 break
-        BW[:, 1::2] = J(BW[:, 0::2])
+        W[:, 1::2], BW[:, 1::2] = J(W[:, 0::2]), J(BW[:, 0::2])
         return append(W, BW, m)
 
     def extend_by_columns(U, BU, m):
@@ -341,8 +343,8 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         Y2 = np.concatenate([Y[0::2], Y[1::2].conj()], axis=1)
         for lo_col in range(0, n, 8192):        # even: J acts within the slab
             cols = slice(lo_col, lo_col + 8192)
-            T = Q[:m // 2, cols].T @ Y2
-            out[:p, cols] = (T[:, :p] + J(T[:, p:])).T
+            T = Y2.T @ Q[:m // 2, cols]         # rows: sum y v and sum conj(y') v
+            out[:p, cols] = T[:p] + J(T[p:].T).T
         return out[:p].T
 
     def restart(m, m_new):
@@ -381,6 +383,7 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         H[p:p + r, :p] = coupling
         H[:p, p:p + r] = coupling.conj().T
         # the window keeps the residual block; the sketch is made afresh
+        VW[:r] = VW[m - window["recent"]:m_new - window["recent"]]
         BV[:r] = BV[m - window["recent"]:m_new - window["recent"]]
         if trusted:
             G = rng.standard_normal((p, _SKETCH))
@@ -407,10 +410,12 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         recent = window["recent"]
         U, BU, C[recent:] = project(U, BU, recent, m)
         if trusted:
-            # the last two blocks: a second pass where the first removed
-            # most of the norm (Daniel, Gragg, Kaufman and Stewart 1976); the
-            # older rows where the sketch says so (partial reorthogonalisation)
-            if np.any(_norms(U, BU) < np.sum(abs(C[recent:]) ** 2, axis=0)):
+            # the last two blocks: a second pass where the first left less
+            # than 1 % of the norm, where its rounding (eps times the ratio)
+            # could near 1e-14 (Daniel, Gragg, Kaufman and Stewart 1976, with
+            # a smaller ratio: the sketch watches the loss); the older rows
+            # where the sketch says so (partial reorthogonalisation)
+            if np.any(_norms(U, BU) < 1e-4 * np.sum(abs(C[recent:]) ** 2, axis=0)):
                 U, BU, c = project(U, BU, recent, m)
                 C[recent:] += c
             if not whole and recent:

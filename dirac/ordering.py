@@ -94,8 +94,14 @@ def _metis_order(xadj, adjncy):
     draws from (see the module docstring)."""
     n = len(xadj) - 1
     graph = np.concatenate([[n], xadj, adjncy]).astype(np.int64)
-    run = subprocess.run([sys.executable, "-c", _CHILD], input=graph.tobytes(),
-                         capture_output=True)
+    try:
+        run = subprocess.run([sys.executable, "-c", _CHILD], input=graph.tobytes(),
+                             capture_output=True)
+    except OSError:             # no interpreter to start (embedded Python): here, then
+        import pymetis
+        adjacency = pymetis.CSRAdjacency(np.asarray(xadj, dtype=np.int32),
+                                         np.asarray(adjncy, dtype=np.int32))
+        return np.asarray(pymetis.nested_dissection(adjacency)[0], dtype=np.int64)
     order = np.frombuffer(run.stdout, dtype=np.int64)
     if run.returncode != 0 or order.size != n:
         raise RuntimeError("METIS nested dissection failed in its child process:\n"

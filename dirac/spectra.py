@@ -100,6 +100,14 @@ def smallest_magnitude(values, k, tol=TIE_TOLERANCE):
     return keep[np.argsort(values[keep], kind="stable")]
 
 
+def _squared_norms(N, X, chunk=16):
+    """``x^H N x`` for the columns x of X, a few columns at a time (their
+    temporaries, not X's size: the peak memory of large spectra)."""
+    return np.concatenate([np.real(np.sum(X[:, j:j + chunk].conj() * (N @ X[:, j:j + chunk]),
+                                          axis=0)) for j in range(0, X.shape[1], chunk)]
+                          or [np.zeros(0)])
+
+
 def eigenspaces(values, tol=1e-6):
     """Index groups of equal eigenvalues (the eigenspaces) of sorted values.
 
@@ -626,9 +634,7 @@ class DiracProblem:
             # drop vectors whose face values vanish (A x ~ 0, e.g. the
             # checkerboard modes of quad meshes): both sides of Eq. 26 vanish
             # there and their "eigenvalues" only reflect the regularisation
-            face_part = np.real(np.sum(X.conj() * (self._N @ X), axis=0))
-            full = np.real(np.sum(X.conj() * (self._N_lumped @ X), axis=0))
-            good = face_part > 0.05 * full
+            good = _squared_norms(self._N, X) > 0.05 * _squared_norms(self._N_lumped, X)
             if good.sum() >= 2 * need or count >= size // 2 - 1:
                 X = X if good.all() else X[:, good]
                 break
@@ -659,9 +665,12 @@ class DiracProblem:
                     mu = mu[good]
                 lam = 1.0 / mu
         lam = np.concatenate([np.zeros(kernel.shape[1]), lam])
-        X = np.concatenate([kernel, X], axis=1)
+        if kernel.shape[1]:
+            X = np.concatenate([kernel, X], axis=1)
         order = np.argsort(lam, kind="stable")
-        values, x, f = quaternionic_basis(lam[order], X[:, order], self._A.__matmul__, areas)
+        X = X[:, order]         # a copy: the Lanczos basis it was a view of goes
+        values, x, f = quaternionic_basis(lam[order], X, self._A.__matmul__, areas)
+        del X
         if values.size < k:
             raise ConvergenceError(
                 f"only {values.size} of {k} quaternionic eigenpairs could be resolved "

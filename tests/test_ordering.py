@@ -104,3 +104,19 @@ def test_graph_without_edges():
 def test_rejects_bad_input(graph, block):
     with pytest.raises(ValueError):
         nested_dissection(graph, block=block)
+
+
+def test_the_order_is_computed_here_where_no_child_can_start(monkeypatch):
+    # an embedded Python without an interpreter to start: METIS runs in this
+    # process instead, with the same order
+    import subprocess
+
+    from dirac import ordering
+    graph = sp.random(40, 40, density=0.1, random_state=1) + sp.eye(40)
+    expected = ordering.nested_dissection(graph + graph.T)
+
+    def refuse(*args, **kwargs):
+        raise FileNotFoundError("no interpreter")
+
+    monkeypatch.setattr(subprocess, "run", refuse)
+    assert np.array_equal(ordering.nested_dissection(graph + graph.T), expected)
