@@ -135,9 +135,12 @@ class PardisoFactor:
 
 class _Handle:
     """PARDISO's handle of one factorisation and the arrays it reads again in
-    every solve (kept alive here)."""
+    every solve (kept alive here). One call at a time: two threads solving
+    with one handle at once crashed the process ("free(): invalid
+    pointer")."""
 
     def __init__(self, upper, mtype):
+        self.lock = threading.Lock()
         self.lib, self.mtype, self.n = _library(), mtype, upper.shape[0]
         self.a = np.ascontiguousarray(upper.data)
         self.ia = np.ascontiguousarray(upper.indptr, dtype=np.int32)
@@ -149,8 +152,18 @@ class _Handle:
         #                                                 report nnz, 0-based
 
     def call(self, phase, b, x, nrhs):
+        error = ctypes.c_int32(0)
+        with self.lock:
+            self._call(phase, b, x, nrhs, error)
+        if error.value == -4:
+            raise ValueError("the matrix is not positive definite (PARDISO error -4)")
+        if error.value == -2:
+            raise MemoryError("PARDISO ran out of memory while factorising")
+        if error.value != 0:
+            raise RuntimeError(f"PARDISO failed with error {error.value} in phase {phase}")
+
+    def _call(self, phase, b, x, nrhs, error):
         c = ctypes.c_int32
-        error = c(0)
         previous = self.lib.MKL_Set_Num_Threads_Local(ctypes.c_int(1))
         try:
             self.lib.pardiso(_pointer(self.pt), ctypes.byref(c(1)), ctypes.byref(c(1)),
@@ -161,9 +174,3 @@ class _Handle:
                              _pointer(x), ctypes.byref(error))
         finally:
             self.lib.MKL_Set_Num_Threads_Local(ctypes.c_int(previous))
-        if error.value == -4:
-            raise ValueError("the matrix is not positive definite (PARDISO error -4)")
-        if error.value == -2:
-            raise MemoryError("PARDISO ran out of memory while factorising")
-        if error.value != 0:
-            raise RuntimeError(f"PARDISO failed with error {error.value} in phase {phase}")

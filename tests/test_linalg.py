@@ -197,6 +197,23 @@ def test_cholesky_stores_about_half_of_the_lu(monkeypatch):
             assert 0.4 * lu < chol < 0.6 * lu
 
 
+def test_one_factor_solves_from_several_threads_at_once(solver):
+    # a DiracProblem shared by threads shares its factor: PARDISO's handle,
+    # solved with from two threads at once, crashed the process ("free():
+    # invalid pointer") before its calls were serialised
+    from concurrent.futures import ThreadPoolExecutor
+    A = quaternionic_spd(shapes.icosphere(4))
+    rng = np.random.default_rng(1)
+    bs = [rng.standard_normal((A.shape[0], 2)) + 1j * rng.standard_normal((A.shape[0], 2))
+          for _ in range(48)]
+    f = linalg.factorize(A)
+    serial = [f.solve(b) for b in bs]
+    with ThreadPoolExecutor(4) as pool:
+        parallel = list(pool.map(f.solve, bs))
+    for x, y in zip(serial, parallel):
+        assert np.array_equal(x, y)
+
+
 def test_indefinite_matrix_is_solved_with_pivoting(solver):
     mesh = shapes.icosphere(2)
     D = dirac.intrinsic_dirac(mesh, form="complex").tocsr()
