@@ -449,14 +449,16 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         H[m:m_new, lo + 1:hi:2] = _partner_coefficients(c)
         # Rayleigh-Ritz on V[:m] (the residual lives in the new block) every
         # time the basis has grown by a tenth, and every block once most of
-        # the wanted pairs have converged
+        # the wanted pairs have converged where that is cheap: its eigh
+        # (m^3) against a block's products with the basis (m n); spot,
+        # k = 200, checked every block, spent 25 s of 29 in eigh
         if m >= next_check:
             theta, Y, converged = ritz(m, m_new, lo, hi)
             if progress is not None:
                 progress(int(converged.sum()) // 2, k)
             if np.all(converged):
                 return theta, ritz_vectors(Y, m), applications
-            close = converged.sum() >= 0.8 * want
+            close = converged.sum() >= 0.8 * want and m * m <= 10 * n
             next_check = m + (2 * b if close else max(2 * b, m // 10))
         if m_new + 2 * b > 2 * rows:
             if restarts == max_restarts or want + 6 * b > max_dim:

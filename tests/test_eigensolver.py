@@ -212,3 +212,34 @@ def test_eigenvectors_span_a_J_closed_space(carried):
     _, X, _ = quaternionic_eigsh(op, lambda U: U, 2 * n, 6)
     JX = J(X)
     assert np.linalg.norm(JX - X @ (X.conj().T @ JX)) < 1e-8 * np.linalg.norm(JX)
+
+
+def test_convergence_checks_stay_few_where_the_basis_is_large():
+    # each check is a dense eigh of the basis's matrix (m^3): once most
+    # pairs have converged, a check every block pays only where m^2 is
+    # small against n; with 60 wanted pairs in a space of 600, every
+    # block's check made the checks the whole cost (spot, k = 200: 25 s of
+    # 29). Here (the last wanted pairs near the bulk, a slow tail) the checks
+    # grow the basis by a tenth each: 12 of them; a check every block in the
+    # tail made 19
+    import dirac.eigensolver as eigensolver
+    rng = np.random.default_rng(10)
+    n = 300
+    values = np.concatenate([np.linspace(1.6, 4.0, 60) * np.resize([1, -1], 60),
+                             rng.uniform(-1.5, 1.5, n - 60)])
+    H = random_hermitian_quaternionic(n, rng, values)
+    calls = []
+    eigh = eigensolver.np.linalg.eigh
+
+    def counted(*args, **kwargs):
+        calls.append(args[0].shape[0])
+        return eigh(*args, **kwargs)
+
+    eigensolver.np.linalg.eigh = counted
+    try:
+        theta, _, _ = quaternionic_eigsh(lambda U: (H @ U, H @ U), lambda U: U, 2 * n, 60)
+    finally:
+        eigensolver.np.linalg.eigh = eigh
+    ref = values[np.argsort(-np.abs(values))][:60]
+    assert np.allclose(np.sort(theta), np.sort(np.repeat(ref, 2)), rtol=1e-9)
+    assert len(calls) <= 15, calls
