@@ -22,11 +22,15 @@ gone retries every 0.1-0.2 s; the test process has such clients
 :func:`dirac.repro.figures.run_notebook` in it), and there two orders of one
 graph differed in about 1 test-suite run of 14. A seed in METIS's options
 cannot help, the stream is shared; a child process, without other threads,
-can. It costs about 0.1 s a call (orders are reused, :mod:`dirac.linalg`).
+can. One child serves the process: about 0.1 s to start it, once (orders
+are also reused, :mod:`dirac.linalg`).
 """
 
+import atexit
+import os
 import subprocess
 import sys
+import threading
 
 import numpy as np
 import scipy.sparse as sp
@@ -76,34 +80,70 @@ def nested_dissection(graph, block=1):
     return (block * order[:, None] + np.arange(block)).ravel()
 
 
-# reads n, xadj (n + 1) and adjncy as int64 from stdin, writes the order
+# the child: reads graphs (a length, then n, xadj (n + 1) and adjncy, as
+# int64) from stdin until it closes, and writes each one's order
 _CHILD = """
-import array, sys
+import array, struct, sys
 import pymetis
-graph = array.array("q", sys.stdin.buffer.read())
-n = graph[0]
-adjacency = pymetis.CSRAdjacency(graph[1:n + 2], graph[n + 2:])
-order = pymetis.nested_dissection(adjacency)[0]
-sys.stdout.buffer.write(array.array("q", order).tobytes())
+read, write = sys.stdin.buffer.read, sys.stdout.buffer.write
+while len(head := read(8)) == 8:
+    graph = array.array("q", read(8 * struct.unpack("q", head)[0]))
+    n = graph[0]
+    order = pymetis.nested_dissection(pymetis.CSRAdjacency(graph[1:n + 2], graph[n + 2:]))[0]
+    write(array.array("q", order).tobytes())
+    sys.stdout.buffer.flush()
 """
+_WORKER = {"process": None, "pid": None}
+_WORKER_LOCK = threading.Lock()
+
+
+def _worker():
+    """The child process of this process (started on first use, and again
+    after a fork or if it died); it ends when this process closes its stdin."""
+    process = _WORKER["process"]
+    if process is None or _WORKER["pid"] != os.getpid() or process.poll() is not None:
+        process = subprocess.Popen([sys.executable, "-c", _CHILD], stdin=subprocess.PIPE,
+                                   stdout=subprocess.PIPE)
+        _WORKER.update(process=process, pid=os.getpid())
+    return process
+
+
+@atexit.register
+def _stop_worker():
+    """Close the child's stdin (it then ends) and wait for it."""
+    process = _WORKER["process"]
+    if process is not None and _WORKER["pid"] == os.getpid():
+        for stream in (process.stdin, process.stdout):
+            try:
+                stream.close()
+            except OSError:
+                pass
+        process.wait()
 
 
 def _metis_order(xadj, adjncy):
     """METIS_NodeND's order of the graph (xadj, adjncy), computed in a child
     process, where no other thread draws from the ``rand()`` that METIS
-    draws from (see the module docstring)."""
+    draws from (see the module docstring). One child serves every call of
+    the process: about 0.1 s to start, then the call's own time."""
     n = len(xadj) - 1
     graph = np.concatenate([[n], xadj, adjncy]).astype(np.int64)
-    try:
-        run = subprocess.run([sys.executable, "-c", _CHILD], input=graph.tobytes(),
-                             capture_output=True)
-    except OSError:             # no interpreter to start (embedded Python): here, then
-        import pymetis
-        adjacency = pymetis.CSRAdjacency(np.asarray(xadj, dtype=np.int32),
-                                         np.asarray(adjncy, dtype=np.int32))
-        return np.asarray(pymetis.nested_dissection(adjacency)[0], dtype=np.int64)
-    order = np.frombuffer(run.stdout, dtype=np.int64)
-    if run.returncode != 0 or order.size != n:
-        raise RuntimeError("METIS nested dissection failed in its child process:\n"
-                           + run.stderr.decode(errors="replace"))
-    return order.copy()
+    message = np.int64(graph.size).tobytes() + graph.tobytes()
+    with _WORKER_LOCK:
+        for _ in range(2):                      # a dead child is replaced once
+            try:
+                process = _worker()
+                process.stdin.write(message)
+                process.stdin.flush()
+                order = np.frombuffer(process.stdout.read(8 * n), dtype=np.int64)
+            except OSError:                     # no interpreter to start, or a broken pipe
+                order = None
+            if order is not None and order.size == n:
+                return order.copy()
+            _WORKER["process"] = None
+    # no child could do it (an embedded Python without an interpreter to
+    # start): here, then
+    import pymetis
+    adjacency = pymetis.CSRAdjacency(np.asarray(xadj, dtype=np.int32),
+                                     np.asarray(adjncy, dtype=np.int32))
+    return np.asarray(pymetis.nested_dissection(adjacency)[0], dtype=np.int64)

@@ -118,5 +118,22 @@ def test_the_order_is_computed_here_where_no_child_can_start(monkeypatch):
     def refuse(*args, **kwargs):
         raise FileNotFoundError("no interpreter")
 
-    monkeypatch.setattr(subprocess, "run", refuse)
+    monkeypatch.setattr(subprocess, "Popen", refuse)
+    monkeypatch.setitem(ordering._WORKER, "process", None)
     assert np.array_equal(ordering.nested_dissection(graph + graph.T), expected)
+
+
+def test_a_dead_child_is_replaced_with_the_same_order():
+    # one child serves every call of a process; killed, it is started again
+    from dirac import ordering
+    graph = sp.random(60, 60, density=0.08, random_state=2) + sp.eye(60)
+    graph = graph + graph.T
+    expected = ordering.nested_dissection(graph)
+    child = ordering._WORKER["process"]
+    assert child is not None and child.poll() is None
+    assert np.array_equal(ordering.nested_dissection(graph), expected)
+    assert ordering._WORKER["process"] is child            # the same child again
+    child.kill()
+    child.wait()
+    assert np.array_equal(ordering.nested_dissection(graph), expected)
+    assert ordering._WORKER["process"] is not child
