@@ -313,12 +313,12 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         less than 1e-10 of it (an invariant subspace) is replaced by a
         random direction projected off the whole basis. Robust where B is
         ill-conditioned."""
-        start = m
+        first = m
         for u, bu in zip(U.T, BU.T):
             u, bu = u[:, None], bu[:, None]
             entry = np.sqrt(abs(np.vdot(u, bu))) + 1e-300
             for _ in range(2):
-                u, bu, _ = project(u, bu, start, m)
+                u, bu, _ = project(u, bu, first, m)
             left = np.sqrt(abs(np.vdot(u, bu)))
             if left <= 1e-10 * entry:
                 u = rng.standard_normal((n, 1)) + 1j * rng.standard_normal((n, 1))
