@@ -335,17 +335,23 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         return m
 
     def ritz_vectors(Y, m):
-        """V[:m] Y (n, p), formed a slab of unknowns at a time in the first p
-        rows of Q where they fit (with the default max_dim they do), and
-        returned as a view."""
+        """V[:m] Y (n, p), formed in the first p rows of Q where they fit
+        (with the default max_dim they do), and returned as a view."""
         p = Y.shape[1]
         out = Q if p <= Q.shape[0] else np.empty((p, n), dtype=complex)
+        combine_into(Q, Y, m, out)
+        return out[:p].T
+
+    def combine_into(rows_of, Y, m, out):
+        """out[:p] = the combinations (as rows) of the complex rows :m of a
+        family (see :func:`combine`) with the p columns of Y, a slab of
+        unknowns at a time, so that ``out`` may be ``rows_of`` itself."""
+        p = Y.shape[1]
         Y2 = np.concatenate([Y[0::2], Y[1::2].conj()], axis=1)
         for lo_col in range(0, n, 8192):        # even: J acts within the slab
             cols = slice(lo_col, lo_col + 8192)
-            T = Y2.T @ Q[:m // 2, cols]         # rows: sum y v and sum conj(y') v
+            T = Y2.T @ rows_of[:m // 2, cols]   # rows: sum y v and sum conj(y') v
             out[:p, cols] = T[:p] + J(T[p:].T).T
-        return out[:p].T
 
     def restart(m, m_new):
         """Thick restart: the wanted Ritz vectors of V[:m] and one block more
@@ -370,13 +376,9 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         r = m_new - m
         coupling = H[m:m_new, :m] @ Yp
         small = Yp.conj().T @ (0.5 * (H[:m, :m] + H[:m, :m].conj().T)) @ Yp
-        # the new v_j are V[:m] y_2j; rotated in place, a slab at a time
-        Y2 = np.concatenate([Yp[0::2, 0::2], Yp[1::2, 0::2].conj()], axis=1)
+        # the new v_j are V[:m] y_2j, rotated in place
         for rows_of in (Q,) if BQ is None else (Q, BQ):
-            for lo_col in range(0, n, 8192):
-                cols = slice(lo_col, lo_col + 8192)
-                T = rows_of[:m // 2, cols].T @ Y2
-                rows_of[:p // 2, cols] = (T[:, :p // 2] + J(T[:, p // 2:])).T
+            combine_into(rows_of, Yp[:, 0::2], m, rows_of)
             rows_of[p // 2:(p + r) // 2] = rows_of[m // 2:m_new // 2]
         H[:m_new, :m_new] = 0.0
         H[:p, :p] = small

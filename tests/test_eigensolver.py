@@ -109,17 +109,19 @@ def test_eigenpairs_of_a_mesh_pencil_in_the_given_numbering(sigma):
     assert np.allclose(X.conj().T @ (M @ X), np.eye(4), atol=1e-8)
 
 
-def test_thick_restart_matches_dense_spectrum():
+@pytest.mark.parametrize("carried", [False, True])
+def test_thick_restart_matches_dense_spectrum(carried):
     # a basis of 40 columns cannot hold the Krylov space this needs: more than
-    # 20 applications (40 / 2 per quaternionic column) means it restarted
+    # 20 applications (40 / 2 per quaternionic column) means it restarted;
+    # with B OP U given (carried), the restart also rebuilds the sketch
     rng = np.random.default_rng(5)
     n = 300
     values = np.concatenate([np.linspace(3.0, 5.0, 6) * np.array([1, -1] * 3),
                              rng.uniform(-2.5, 2.5, n - 6)])
     H = random_hermitian_quaternionic(n, rng, values)
     ref = values[np.argsort(-np.abs(values))][:6]
-    theta, X, apps = quaternionic_eigsh(lambda U: H @ U, lambda U: U, 2 * n, 6, block=2,
-                                        max_dim=40)
+    op = (lambda U: (H @ U, H @ U)) if carried else (lambda U: H @ U)   # noqa: E731
+    theta, X, apps = quaternionic_eigsh(op, lambda U: U, 2 * n, 6, block=2, max_dim=40)
     assert apps > 20
     assert np.allclose(np.sort(theta), np.sort(np.repeat(ref, 2)), rtol=1e-10)
     assert np.allclose(X.conj().T @ X, np.eye(12), atol=1e-8)
