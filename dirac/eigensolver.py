@@ -71,6 +71,24 @@ def _partner_coefficients(C):
     return out
 
 
+def _j_pairs(Y):
+    """An orthonormal basis (y_1, J y_1, y_2, J y_2, ...) of the J-closure of
+    the span of the orthonormal columns of Y (coefficients on a J-closed
+    basis), by Gram-Schmidt in their order: a column is kept (with its
+    partner) where at least half of its norm lies outside the pairs before
+    it. Returns the indices of the kept columns and the basis."""
+    kept, paired = [], []
+    for i, y in enumerate(Y.T):
+        if paired:
+            P = np.array(paired).T
+            y = y - P @ (P.conj().T @ y)
+        if np.linalg.norm(y) > 0.5:
+            y = y / np.linalg.norm(y)
+            kept.append(i)
+            paired += [y, _partner_coefficients(y)]
+    return np.array(kept, dtype=int), np.array(paired).reshape(-1, Y.shape[0]).T
+
+
 class ConvergenceError(RuntimeError):
     """An eigensolver did not converge; the message says what to try.
 
@@ -219,8 +237,8 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
                           f"needs {16 * n * rows * (1 if trusted else 2) / 2**30:.2f} GiB; "
                           "pass a smaller max_dim, or use a coarser mesh") from None
     H = np.zeros((2 * rows,) * 2, dtype=complex)
-    # V and B V of the complex rows recent:m (the last two blocks), and the
-    # sketch G^T B V[:recent] of the rows before them
+    # V and B V of the complex rows recent:m (the last two blocks: the
+    # window), and the sketch G^T B V[:recent] of the rows before them
     VW, BV = np.empty((4 * b, n), dtype=complex), np.empty((4 * b, n), dtype=complex)
     sketch = np.zeros((_SKETCH, n), dtype=complex)
     window = {"recent": 0}
@@ -251,11 +269,11 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         c = (BV[rows] @ U.conj()).conj()          # conjugate the small side
         return U - VW[rows].T @ c, None if BU is None else BU - BV[rows].T @ c, c
 
-    def append(W, BW, m):
-        """The complex rows m:m + p of the basis become W's columns (in pairs
-        w, J w); the recent window moves on to the last two blocks, and the
-        rows leaving it join the sketch."""
-        p = W.shape[1]
+    def append(V, BV_new, m):
+        """The complex rows m:m + 2q of the basis become (v, J v) for the q
+        columns v of V (B V alongside); the window moves on to the last two
+        blocks, and the rows leaving it join the sketch."""
+        p = 2 * V.shape[1]
         recent = window["recent"]
         keep = max(m + p - 4 * b, recent)
         if keep > recent:
@@ -265,10 +283,12 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
             VW[:m - keep] = VW[keep - recent:m - recent]
             BV[:m - keep] = BV[keep - recent:m - recent]
             window["recent"] = keep
-        Q[m // 2:(m + p) // 2] = W[:, 0::2].T
+        Q[m // 2:(m + p) // 2] = V.T
         if BQ is not None:
-            BQ[m // 2:(m + p) // 2] = BW[:, 0::2].T
-        VW[m - keep:m - keep + p], BV[m - keep:m - keep + p] = W.T, BW.T
+            BQ[m // 2:(m + p) // 2] = BV_new.T
+        first = m - keep
+        VW[first:first + p:2], VW[first + 1:first + p:2] = V.T, J(V).T
+        BV[first:first + p:2], BV[first + 1:first + p:2] = BV_new.T, J(BV_new).T
         return m + p
 
     def apply(U):
@@ -279,18 +299,21 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
     def extend(U, BU, m):
         """Append a B-orthonormal basis of the J-closure of span(U) (U is
         B-orthogonal to V[:m]). Cholesky QR of [u_1, J u_1, u_2, J u_2,
-        ...], whose Gram matrix is quaternionic, and so is its Cholesky
-        factor: the new vectors come in pairs (v, J v). A second pass where
-        the first could leave an error above 1e-13 (eps times the squared
-        condition number; on bunny_fine the first left at most 1.4e-15, so
-        it never ran). Returns the new basis size."""
+        ...], whose Gram matrix is quaternionic (it comes from U and B U
+        alone, :func:`_j_closed_gram`), and so is its Cholesky factor: the
+        new vectors come in pairs (v, J v), and only the v are formed:
+        ``V = U X_1 + J(U conj(X_2))``, X_1 and X_2 the even and odd rows of
+        the even columns of the inverse factor.
+        A second pass where the first could leave an error above 1e-13 (eps
+        times the squared condition number; on bunny_fine the first left at
+        most 1.4e-15, so it never ran). Returns the new basis size."""
         if not trusted:         # the Gram matrix needs an accurate B U
             return extend_by_columns(U, BU, m)
         c = U.shape[1]
-        W, BW = np.empty((n, 2 * c), dtype=complex), np.empty((n, 2 * c), dtype=complex)
-        W[:, 0::2], W[:, 1::2], BW[:, 0::2], BW[:, 1::2] = U, J(U), BU, J(BU)
+        pairs = np.arange(2 * c).reshape(2, c).T.ravel()    # [U, J U] -> (u, J u) pairs
+        V, BV_new = U, BU
         for _ in range(2):
-            G = W.conj().T @ BW
+            G = _j_closed_gram(V, BV_new)[np.ix_(pairs, pairs)]
             g = np.real(np.diag(G))
             try:
                 Rc = np.linalg.cholesky(0.5 * (G + G.conj().T)).conj().T
@@ -300,11 +323,11 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
             if np.any(kept <= 1e-5):    # a column (nearly) in the span of the others
                 return extend_by_columns(U, BU, m)
             inverse = sla_dense.solve_triangular(Rc, np.eye(2 * c))
-            W, BW = W @ inverse, BW @ inverse
+            X1, X2 = inverse[0::2, 0::2].copy(), inverse[1::2, 0::2].conj()
+            V, BV_new = V @ X1 + J(V @ X2), BV_new @ X1 + J(BV_new @ X2)
             if 2 * c * np.finfo(float).eps / kept.min() ** 2 <= 1e-13:
                 break
-        W[:, 1::2], BW[:, 1::2] = J(W[:, 0::2]), J(BW[:, 0::2])
-        return append(W, BW, m)
+        return append(V, BV_new, m)
 
     def extend_by_columns(U, BU, m):
         """:func:`extend` one column at a time: each is projected off the
@@ -330,28 +353,36 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
             elif left <= 0.5 * entry:
                 bu = apply_inner(u)
             nrm = np.sqrt(abs(np.vdot(u, bu)))
-            m = append(np.concatenate([u, J(u)], axis=1) / nrm,
-                       np.concatenate([bu, J(bu)], axis=1) / nrm, m)
+            m = append(u / nrm, bu / nrm, m)
         return m
 
-    def ritz_vectors(Y, m):
-        """V[:m] Y (n, p), formed in the first p rows of Q where they fit
-        (with the default max_dim they do), and returned as a view."""
-        p = Y.shape[1]
+    def ritz_vectors(theta, Y, m):
+        """The Ritz pairs of the coefficients Y (columns, Ritz values theta),
+        J-paired (:func:`_j_pairs`): their values, and the vectors
+        (x_1, J x_1, x_2, ...) (n, p), of which only the x_i are combined
+        from the basis. Formed in the first p rows of Q where they fit (with
+        the default max_dim they do), and returned as a view."""
+        kept, Yp = _j_pairs(Y)
+        p = Yp.shape[1]
         out = Q if p <= Q.shape[0] else np.empty((p, n), dtype=complex)
-        combine_into(Q, Y, m, out)
-        return out[:p].T
+        combine_into(Q, Yp[:, 0::2], m, out, partners=True)
+        return np.repeat(theta[kept], 2), out[:p].T
 
-    def combine_into(rows_of, Y, m, out):
+    def combine_into(rows_of, Y, m, out, partners=False):
         """out[:p] = the combinations (as rows) of the complex rows :m of a
         family (see :func:`combine`) with the p columns of Y, a slab of
-        unknowns at a time, so that ``out`` may be ``rows_of`` itself."""
+        unknowns at a time, so that ``out`` may be ``rows_of`` itself; with
+        ``partners``, each combination x is followed by J x (2 p rows)."""
         p = Y.shape[1]
         Y2 = np.concatenate([Y[0::2], Y[1::2].conj()], axis=1)
         for lo_col in range(0, n, 8192):        # even: J acts within the slab
             cols = slice(lo_col, lo_col + 8192)
             T = Y2.T @ rows_of[:m // 2, cols]   # rows: sum y v and sum conj(y') v
-            out[:p, cols] = T[:p] + J(T[p:].T).T
+            X = T[:p] + J(T[p:].T).T
+            if partners:
+                out[0:2 * p:2, cols], out[1:2 * p:2, cols] = X, J(X.T).T
+            else:
+                out[:p, cols] = X
 
     def restart(m, m_new):
         """Thick restart: the wanted Ritz vectors of V[:m] and one block more
@@ -362,16 +393,7 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
         p = want + 2 * b
         while p < m and abs(theta[order[p]] - theta[order[p - 1]]) <= 1e-10 * abs(theta).max():
             p += 1                              # keep clusters whole
-        # an orthonormal basis (y, J y, ...) of the kept span, in coefficients
-        paired = []
-        for y in Y[:, order[:p]].T:
-            if paired:
-                P = np.array(paired).T
-                y = y - P @ (P.conj().T @ y)
-            if np.linalg.norm(y) > 0.5:
-                y = y / np.linalg.norm(y)
-                paired += [y, _partner_coefficients(y)]
-        Yp = np.array(paired).T
+        Yp = _j_pairs(Y[:, order[:p]])[1]
         p = Yp.shape[1]
         r = m_new - m
         coupling = H[m:m_new, :m] @ Yp
@@ -459,16 +481,16 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
             if progress is not None:
                 progress(int(converged.sum()) // 2, k)
             if np.all(converged):
-                return theta, ritz_vectors(Y, m), applications
+                return (*ritz_vectors(theta, Y, m), applications)
             close = converged.sum() >= 0.8 * want and m * m <= 10 * n
             next_check = m + (2 * b if close else max(2 * b, m // 10))
         if m_new + 2 * b > 2 * rows:
             if restarts == max_restarts or want + 6 * b > max_dim:
                 theta, Y, converged = ritz(m, m_new, lo, hi)
+                values, X = ritz_vectors(theta[converged], Y[:, converged], m)
                 raise ConvergenceError(f"no convergence of {k} quaternionic eigenpairs "
                                        f"within a basis of {m_new} complex vectors and "
-                                       f"{restarts} restarts",
-                                       theta[converged], ritz_vectors(Y[:, converged], m).copy())
+                                       f"{restarts} restarts", values, X.copy())
             m, m_new = restart(m, m_new)
             restarts += 1
             next_check = m_new

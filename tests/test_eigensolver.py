@@ -216,6 +216,24 @@ def test_eigenvectors_span_a_J_closed_space(carried):
     assert np.linalg.norm(JX - X @ (X.conj().T @ JX)) < 1e-8 * np.linalg.norm(JX)
 
 
+@pytest.mark.parametrize("carried", [False, True])
+def test_ritz_vectors_come_in_exact_pairs(carried):
+    # (x, J x) with one Ritz value for both, whatever order eigh gave the two
+    # copies in, and on a spectrum with quaternionic multiplicity 2 (four
+    # complex copies), where a copy may lie in the span of the pairs before it
+    rng = np.random.default_rng(11)
+    n = 120
+    values = np.concatenate([[5.0, 5.0, -4.5, 4.0, 4.0, 3.5], rng.uniform(-2, 2, n - 6)])
+    H = random_hermitian_quaternionic(n, rng, values)
+    op = (lambda U: (H @ U, H @ U)) if carried else (lambda U: H @ U)   # noqa: E731
+    theta, X, _ = quaternionic_eigsh(op, lambda U: U, 2 * n, 6)
+    assert np.array_equal(X[:, 1::2], J(X[:, 0::2]))
+    assert np.array_equal(theta[0::2], theta[1::2])
+    assert np.abs(np.sort(theta) - np.repeat([-4.5, 3.5, 4, 4, 5, 5], 2)).max() < 1e-10
+    assert np.abs(X.conj().T @ X - np.eye(12)).max() < 1e-8
+    assert np.linalg.norm(H @ X - X * theta) < 1e-5 * np.abs(theta).max()
+
+
 def test_convergence_checks_stay_few_where_the_basis_is_large():
     # each check is a dense eigh of the basis's matrix (m^3): once most
     # pairs have converged, a check every block pays only where m^2 is
