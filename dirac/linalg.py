@@ -221,7 +221,11 @@ def _tiles(matrix, block):
     matrices of one mesh share it."""
     coo = matrix.tocoo()
     nodes = matrix.shape[0] // block
-    return np.unique((coo.row // block).astype(np.int64) * nodes + coo.col // block)
+    tiles = sp.csr_matrix((np.ones(coo.nnz, dtype=np.int8), (coo.row // block, coo.col // block)),
+                          shape=(nodes, nodes))
+    tiles.sum_duplicates()              # sorted and unique in each row (no sort of all)
+    starts = np.arange(nodes, dtype=np.int64) * nodes
+    return np.repeat(starts, np.diff(tiles.indptr)) + tiles.indices
 
 
 def _pattern_key(matrix, tiles):

@@ -245,6 +245,18 @@ def test_factor_cache_keeps_the_last_matrix(solver):
         assert any(key[0] == "cholmod" for key in linalg._ANALYSES)
 
 
+@pytest.mark.parametrize("block", [1, 2])
+def test_tiles_are_the_sorted_occupied_blocks(block):
+    # the key of remembered orders: every block x block tile holding an
+    # entry, once, row-major (the plain definition, a sort of all entries)
+    A = sp.random(60, 60, density=0.1, random_state=3, format="csr")
+    A = (A + A.T + sp.eye(60)).tocsr()
+    coo, nodes = A.tocoo(), 60 // block
+    plain = np.unique((coo.row // block).astype(np.int64) * nodes + coo.col // block)
+    tiles = linalg._tiles(A, block)
+    assert tiles.dtype == np.int64 and np.array_equal(tiles, plain)
+
+
 def test_single_threaded_limits_every_blas():
     with linalg.single_threaded():
         assert all(lib["num_threads"] == 1 for lib in threadpool_info()
