@@ -256,17 +256,27 @@ def _qinner(a, b, weights):
     return np.einsum("i,...ic->...c", weights, Q.mul(Q.conj(a), b))
 
 
+_GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
+
+
+def _generic_weights(m):
+    """Weights 1/2 + frac((i + 1) g), g = (sqrt 5 - 1) / 2, of the m faces
+    (a Weyl sequence: spread over [1/2, 3/2), shared by no symmetry of a
+    mesh, and the same on every CPU, IEEE products being exactly rounded)."""
+    return 0.5 + np.mod(np.arange(1, m + 1) * _GOLDEN, 1.0)
+
+
 def _canonical_rotation(phi, areas):
     """Unit quaternions q (..., 4) of :func:`canonicalize` for (..., m, 4) phi."""
     s = np.einsum("i,...ic->...c", areas, phi)
     size = np.einsum("i,...i->...", areas, Q.norm(phi))
     weak = Q.norm(s) <= 1e-8 * size
     if np.any(weak):
-        mag = Q.norm(phi)
-        pick = np.argmax(np.round(mag / mag.max(axis=-1, keepdims=True), 10), axis=-1)
-        s_alt = np.take_along_axis(phi, pick[..., None, None], axis=-2)[..., 0, :]
+        s_alt = np.einsum("i,...ic->...c", areas * _generic_weights(phi.shape[-2]), phi)
         s = np.where(weak[..., None], s_alt, s)
-    return Q.conj(s) / Q.norm(s)[..., None]
+    norm = Q.norm(s)
+    return np.where(norm[..., None] > 0, Q.conj(s) / np.where(norm > 0, norm, 1.0)[..., None],
+                    [1.0, 0.0, 0.0, 0.0])
 
 
 def canonicalize(phi, areas):
@@ -277,8 +287,13 @@ def canonicalize(phi, areas):
     becomes a positive real number (the choice of the paper's proof of
     Thm 5.2, after Liu et al. 2017). This also fixes the sign phi vs -phi.
     Where s vanishes (to 1e-8 of the vector's weighted l1-size, as happens by
-    symmetry), the face of largest |phi_i| (lowest index among equals to
-    10 digits) takes the role of s.
+    symmetry), s = sum_i A_i w_i phi_i takes its place, with fixed generic
+    weights w_i = 1/2 + frac((i + 1) g) of the faces by index (g the golden
+    ratio less one): a choice that no symmetry can cancel, and that moves by
+    about the error of phi over |s| (an eigenvector known to 1e-10: 1e-8 on
+    icosphere(3)). The face of largest |phi_i| took this role before, but
+    symmetric meshes have many such faces, equal to rounding, and which one
+    won differed between two factorisations of one matrix.
 
     Parameters
     ----------

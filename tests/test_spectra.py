@@ -261,26 +261,31 @@ def test_small_face_eigenvalues_are_accurate():
         assert np.linalg.norm(D @ x - lam * (M @ x)) <= 3e-4 * abs(lam) * np.linalg.norm(M @ x)
 
 
-def test_canonicalize_falls_back_to_the_largest_face_where_the_sum_vanishes():
-    """On a closed mesh phi_i = c n_i has sum_i A_i phi_i = 0 (the vector
-    areas of a closed surface sum to zero): the face of largest |phi_i| then
-    fixes the right factor, made a positive real, whatever phi -> phi q."""
+def test_canonicalize_falls_back_to_generic_weights_where_the_sum_vanishes():
+    """On a closed mesh phi_i = n_i has sum_i A_i phi_i = 0 (the vector
+    areas of a closed surface sum to zero), and every |phi_i| is 1: the
+    generic weights then fix the right factor, making sum_i A_i w_i phi_i a
+    positive real, whatever phi -> phi q, and an error of 1e-10 in phi moves
+    the result by about that over |sum_i A_i w_i phi_i| (the largest face,
+    the rule before, was any of 320 equal ones, picked by the rounding)."""
+    from dirac.spectra import _generic_weights
     mesh = shapes.icosphere(2)                                 # centrally symmetric
-    c = mesh.face_centroids
-    antipode = int(np.argmin(np.linalg.norm(c + c[17], axis=1)))
-    assert antipode > 17 and np.allclose(c[antipode], -c[17])
-    size = np.ones(mesh.n_faces)
-    size[[17, antipode]] = 1.5               # the largest pair; the lower index wins
-    phi = Q.from_vector(mesh.face_normals * size[:, None])
-    assert np.linalg.norm(np.einsum("i,ic->c", mesh.face_areas, phi)) < 1e-12
+    A = mesh.face_areas
+    phi = Q.from_vector(mesh.face_normals)
+    assert np.linalg.norm(np.einsum("i,ic->c", A, phi)) < 1e-12
+    w = _generic_weights(mesh.n_faces)
+    assert w.min() >= 0.5 and w.max() < 1.5 and np.unique(w).size == mesh.n_faces
     rng = np.random.default_rng(3)
     q = rng.standard_normal(4)
     q /= np.linalg.norm(q)
-    for given in (phi, Q.mul(phi, q), -phi):
-        out = dirac.canonicalize(given, mesh.face_areas)
+    reference = dirac.canonicalize(phi, A)
+    s = np.einsum("i,ic->c", A * w, reference)
+    assert s[0] > 0.01 * A.sum() and np.allclose(s[1:], 0, atol=1e-14)
+    for given in (Q.mul(phi, q), -phi, phi + 1e-10 * rng.standard_normal(phi.shape)):
+        out = dirac.canonicalize(given, A)
         assert np.all(np.isfinite(out))
-        assert out[17, 0] == pytest.approx(1.5) and np.allclose(out[17, 1:], 0, atol=1e-12)
-        assert np.allclose(out, dirac.canonicalize(phi, mesh.face_areas), atol=1e-12)
+        assert np.abs(out - reference).max() < 1e-7
+    assert np.array_equal(dirac.canonicalize(np.zeros((4, 4)), np.ones(4)), np.zeros((4, 4)))
 
 
 # ----------------------------------------------------------------------
