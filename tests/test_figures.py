@@ -190,3 +190,24 @@ def test_a_notebook_run_shuts_its_kernel_down(tmp_path, capfd):
         figures.run_notebook(bad, dict(os.environ))
     assert not [c for c in _children() if "ipykernel" in c]
     assert "without encryption" not in capfd.readouterr().err
+
+
+def test_a_notebook_run_leaves_no_client_behind(tmp_path):
+    """Pass or fail, the kernel client's channels are closed: no zmq socket
+    stays open (each retried the dead kernel every 0.1 s) and no heartbeat
+    thread stays running (one of each per notebook before)."""
+    import gc
+    import threading
+
+    import zmq
+    good, bad = tmp_path / "good.ipynb", tmp_path / "bad.ipynb"
+    write_notebook(good, "print(6 * 7)")
+    write_notebook(bad, "raise RuntimeError('boom')")
+    figures.run_notebook(good, dict(os.environ))      # the runner thread of nbclient starts
+    threads = threading.active_count()
+    figures.run_notebook(good, dict(os.environ))
+    with pytest.raises(Exception, match="boom"):
+        figures.run_notebook(bad, dict(os.environ))
+    gc.collect()
+    assert not [o for o in gc.get_objects() if isinstance(o, zmq.Socket) and not o.closed]
+    assert threading.active_count() <= threads

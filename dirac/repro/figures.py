@@ -105,11 +105,16 @@ def run_notebook(path, env):
         transport = ({"transport": "ipc", "ip": os.path.join(sockets, "kernel")}
                      if os.name == "posix" else {})
         km = KernelManager(kernel_name="python3", **transport)
-        client = NotebookClient(nb, km=km, timeout=CELL_TIMEOUT,
+        client = NotebookClient(nb, km=km, timeout=CELL_TIMEOUT, shutdown_kernel="immediate",
                                 resources={"metadata": {"path": str(path.parent)}})
         try:
-            client.execute(env=env)
-        finally:                    # a kernel manager passed in is not shut down by nbclient
+            # nbclient leaves the kernel and the client's channels to whoever
+            # passed the manager in, unless told to clean up: left open, each
+            # channel's socket retried the dead kernel every 0.1 s (libzmq
+            # calls rand() for it, which once perturbed METIS's orders,
+            # dirac.ordering), and one heartbeat thread stayed per notebook
+            client.execute(env=env, cleanup_kc=True)
+        finally:
             if km.has_kernel:
                 km.shutdown_kernel(now=True)
     for cell in nb.cells:
