@@ -81,9 +81,13 @@ def nested_dissection(graph, block=1):
 
 
 # the child: reads graphs (a length, then n, xadj (n + 1) and adjncy, as
-# int64) from stdin until it closes, and writes each one's order
+# int64) from stdin until it closes, and writes each one's order. It ignores
+# SIGINT, which is the parent's to handle: Jupyter interrupts (and, shutting
+# down, signals) the kernel's whole process group, which killed the child
+# with a KeyboardInterrupt traceback on the kernel's stderr
 _CHILD = """
-import array, struct, sys
+import array, signal, struct, sys
+signal.signal(signal.SIGINT, signal.SIG_IGN)
 import pymetis
 read, write = sys.stdin.buffer.read, sys.stdout.buffer.write
 while len(head := read(8)) == 8:
@@ -106,6 +110,20 @@ def _worker():
                                    stdout=subprocess.PIPE)
         _WORKER.update(process=process, pid=os.getpid())
     return process
+
+
+def _discard_worker():
+    """Kill the child and forget it: after an exchange that did not finish,
+    its pipe may still bring the answer to the question of that exchange."""
+    process, _WORKER["process"] = _WORKER["process"], None
+    if process is not None and _WORKER["pid"] == os.getpid():
+        process.kill()
+        for stream in (process.stdin, process.stdout):
+            try:
+                stream.close()
+            except OSError:
+                pass
+        process.wait()
 
 
 @atexit.register
@@ -138,9 +156,12 @@ def _metis_order(xadj, adjncy):
                 order = np.frombuffer(process.stdout.read(8 * n), dtype=np.int64)
             except OSError:                     # no interpreter to start, or a broken pipe
                 order = None
+            except BaseException:               # interrupted (Ctrl-C) in the exchange: the
+                _discard_worker()               # next call would read this one's answer
+                raise
             if order is not None and order.size == n:
                 return order.copy()
-            _WORKER["process"] = None
+            _discard_worker()
     # no child could do it (an embedded Python without an interpreter to
     # start): here, then
     import pymetis

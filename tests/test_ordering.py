@@ -137,3 +137,42 @@ def test_a_dead_child_is_replaced_with_the_same_order():
     child.wait()
     assert np.array_equal(ordering.nested_dissection(graph), expected)
     assert ordering._WORKER["process"] is not child
+
+
+def test_the_child_outlives_an_interrupt_and_an_interrupted_call_drops_it(monkeypatch):
+    # Jupyter sends SIGINT to the kernel's whole process group (to interrupt,
+    # and before a shutdown): the child ignores it. A Ctrl-C in the parent
+    # while the child computes leaves that graph's answer in the pipe: the
+    # child is dropped, so that the next call (here a graph of the same size)
+    # does not read it as its own
+    import signal
+    import time
+    from types import SimpleNamespace
+
+    from dirac import ordering
+    first = sp.random(50, 50, density=0.1, random_state=4) + sp.eye(50)
+    second = sp.random(50, 50, density=0.1, random_state=5) + sp.eye(50)
+    first, second = first + first.T, second + second.T
+    expected = ordering.nested_dissection(first), ordering.nested_dissection(second)
+    assert not np.array_equal(*expected)
+    child = ordering._WORKER["process"]
+    child.send_signal(signal.SIGINT)
+    time.sleep(0.3)
+    assert child.poll() is None
+    assert np.array_equal(ordering.nested_dissection(first), expected[0])
+    assert ordering._WORKER["process"] is child
+
+    def interrupted():
+        process = worker()
+
+        def read(size):
+            raise KeyboardInterrupt
+        return SimpleNamespace(stdin=process.stdin, stdout=SimpleNamespace(read=read))
+
+    worker = ordering._worker
+    monkeypatch.setattr(ordering, "_worker", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        ordering.nested_dissection(first)
+    monkeypatch.setattr(ordering, "_worker", worker)
+    assert np.array_equal(ordering.nested_dissection(second), expected[1])
+    assert child.poll() is not None
