@@ -112,25 +112,17 @@ def _worker():
     return process
 
 
-def _discard_worker():
-    """Kill the child and forget it: after an exchange that did not finish,
-    its pipe may still bring the answer to the question of that exchange."""
-    process, _WORKER["process"] = _WORKER["process"], None
-    if process is not None and _WORKER["pid"] == os.getpid():
-        process.kill()
-        for stream in (process.stdin, process.stdout):
-            try:
-                stream.close()
-            except OSError:
-                pass
-        process.wait()
-
-
 @atexit.register
-def _stop_worker():
-    """Close the child's stdin (it then ends) and wait for it."""
+def _end_worker(kill=False):
+    """End the child: close its pipes (it ends with its stdin) and wait for
+    it. With ``kill``, kill it first and forget it: after an exchange that
+    did not finish, its pipe may still bring that exchange's answer."""
     process = _WORKER["process"]
+    if kill:
+        _WORKER["process"] = None
     if process is not None and _WORKER["pid"] == os.getpid():
+        if kill:
+            process.kill()
         for stream in (process.stdin, process.stdout):
             try:
                 stream.close()
@@ -157,11 +149,11 @@ def _metis_order(xadj, adjncy):
             except OSError:                     # no interpreter to start, or a broken pipe
                 order = None
             except BaseException:               # interrupted (Ctrl-C) in the exchange: the
-                _discard_worker()               # next call would read this one's answer
+                _end_worker(kill=True)          # next call would read this one's answer
                 raise
             if order is not None and order.size == n:
                 return order.copy()
-            _discard_worker()
+            _end_worker(kill=True)
     # no child could do it (an embedded Python without an interpreter to
     # start): here, then
     import pymetis
