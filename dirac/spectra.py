@@ -290,10 +290,10 @@ def canonicalize(phi, areas):
     symmetry), s = sum_i A_i w_i phi_i takes its place, with fixed generic
     weights w_i = 1/2 + frac((i + 1) g) of the faces by index (g the golden
     ratio less one): a choice that no symmetry can cancel, and that moves by
-    about the error of phi over |s| (an eigenvector known to 1e-10: 1e-8 on
-    icosphere(3)). The face of largest |phi_i| took this role before, but
-    symmetric meshes have many such faces, equal to rounding, and which one
-    won differed between two factorisations of one matrix.
+    about the error of phi over |s| (icosphere(3), lambda = -1: SuperLU and
+    PARDISO agree to 6e-11). The face of largest |phi_i| took this role
+    before, but symmetric meshes have many such faces, equal to rounding, and
+    which one won differed between two factorisations of one matrix.
 
     Parameters
     ----------
