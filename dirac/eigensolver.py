@@ -323,7 +323,7 @@ def quaternionic_eigsh(apply_op, apply_inner, n, k, *, block=4, tol=1e-6,
             if np.any(kept <= 1e-5):    # a column (nearly) in the span of the others
                 return extend_by_columns(U, BU, m)
             inverse = sla_dense.solve_triangular(Rc, np.eye(2 * c))
-            X1, X2 = inverse[0::2, 0::2].copy(), inverse[1::2, 0::2].conj()
+            X1, X2 = inverse[0::2, 0::2], inverse[1::2, 0::2].conj()
             V, BV_new = V @ X1 + J(V @ X2), BV_new @ X1 + J(BV_new @ X2)
             if 2 * c * np.finfo(float).eps / kept.min() ** 2 <= 1e-13:
                 break
